@@ -258,7 +258,9 @@ class Bench:
         self.n_epochs = math.ceil(self.total_steps / self.steps_per_s)
         # The config guarantees the update and log rates divide the step rate.
         self.v_period_steps = round(self.steps_per_s / cfg.ir.update_hz)
-        self.state_period_steps = max(1, round(self.steps_per_s / cfg.output.states_rate_hz))
+        # No states rows at all when the logs are not written (only the first one).
+        self.state_period_steps = (max(1, round(self.steps_per_s / cfg.output.states_rate_hz))
+                                   if cfg.output.logs else self.total_steps + 1)
         self.command_source = self._command_source()
         self.wind_base = self.world.wind_ned_mps
         # The safety pilot of thesis 7.3 (hil/pilot): None unless the run involves it.

@@ -523,6 +523,10 @@ class OutputConfig(msgspec.Struct, **_STRUCT):
                                          ge=0.01, le=MAX_STEP_HZ, why="a row every 100 s at least; "
                                          + _RATE_WHY)] = 10.0
     plots: Annotated[bool, key("", "Draw the PNG plots at the end of the run.")] = True
+    logs: Annotated[bool, key("", "Write the logs and tracks (states.csv, io.log, uart0-rx.bin, uart0-tx.bin, "
+                              "gps.nmea, track.gpx, track.kml, report.html); false: summary.json and "
+                              "epochs.csv only, for runs nobody keeps (hil sweep --keep none). The flight "
+                              "and its bytes are the same either way.")] = True
 
 
 # ----------------------------------------------------------------------------- faults
@@ -1227,6 +1231,9 @@ def _check_across(cfg: BenchConfig, ctx: _Ctx) -> None:
         if not _divides(rate, round(steps_per_s)):
             raise ctx.error(f"[{section}]", name, f"expected a rate that divides the step rate 1/dt_s = "
                             f"{round(steps_per_s)} Hz, got {_show(rate)}", (section, name), ("scenario", "dt_s"))
+    if cfg.output.plots and not cfg.output.logs:
+        raise ctx.error("[output]", "plots", "expected false when logs = false (the plots are drawn from "
+                        "states.csv), got true", ("output", "plots"), ("output", "logs"))
     if board.kind == "serial" and not board.uart0:
         raise ctx.error("[board]", "uart0", 'expected a port path or pyserial URL when kind = "serial", got ""',
                         ("board", "uart0"), ("board", "kind"))

@@ -117,7 +117,7 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
     error_seen = True   # until the run ends normally: a failed board is killed, not asked
     try:
         run_dir = Path(run_dir)
-        writer = RunWriter(run_dir)
+        writer = RunWriter(run_dir, logs=cfg.output.logs)
         for warning in config_warnings(cfg) + capture_notes:
             click.echo(f"hil: warning: {warning}", err=True)
         if cfg.board.kind == "emulated":
@@ -130,7 +130,8 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
             summary = {"scenario": cfg.scenario.name, "complete": False, "passed": False,
                        "error": f"the board did not start: {exc}"}
             writer.write_summary(summary)
-            write_run_report(run_dir, cfg)   # report.html (docs/ci.md)
+            if cfg.output.logs:
+                write_run_report(run_dir, cfg)   # report.html (docs/ci.md)
             return RunResult(summary, run_dir, summary["error"], [], time.monotonic() - t0)
         startup = time.monotonic() - t0
         bench = Bench(cfg, board, writer, faults=FaultPlan.from_config(cfg))
@@ -160,7 +161,7 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
         error_seen = error is not None
         # Until the plots, the KML and the report are written the run directory is not
         # complete: an interrupt in between leaves a summary that says what is missing.
-        pending = ["track.kml", *(["plots"] if cfg.output.plots else [])]
+        pending = [*(["track.kml"] if cfg.output.logs else []), *(["plots"] if cfg.output.plots else [])]
         writer.write_summary({**summary, "complete": False, "passed": False, "outputs_pending": pending})
         if bar is not None:
             bar.__exit__(None, None, None)
@@ -173,13 +174,15 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
                 board.io.write(iop.QUIT_LINE)       # it exits while the KML is written
             except LinkError:
                 pass                                # gone already: close() says how
-        from hil.groundstation.kml import write_run_kml   # track.kml: docs/ground-station.md
-        write_run_kml(run_dir)
+        if cfg.output.logs:
+            from hil.groundstation.kml import write_run_kml   # track.kml: docs/ground-station.md
+            write_run_kml(run_dir)
         board.close(kill=error_seen)
         board = None
         plots = _plots(plotter, run_dir) if cfg.output.plots else []
         writer.write_summary(summary)    # complete: the plots and the KML are there
-        write_run_report(run_dir, cfg)   # report.html (docs/ci.md), with the plots
+        if cfg.output.logs:
+            write_run_report(run_dir, cfg)   # report.html (docs/ci.md), with the plots
     finally:
         if bar is not None:
             bar.__exit__(None, None, None)

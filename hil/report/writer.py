@@ -113,6 +113,21 @@ def _log_text(line) -> bytes:
     return line if line.isascii() else line.decode("ascii", "replace").encode("utf-8")
 
 
+class _Discard:
+    """Where a log goes that is not written (``output.logs = false``)."""
+
+    closed = False
+
+    def write(self, data) -> int:
+        return len(data)
+
+    def flush(self) -> None:
+        pass
+
+    def close(self) -> None:
+        self.closed = True
+
+
 class RunWriter:
     """Owns the files of one run directory.
 
@@ -120,25 +135,36 @@ class RunWriter:
     ----------
     run_dir : Path
         Created if missing.
+    logs : bool
+        False: only summary.json and epochs.csv are written (``output.logs``); the
+        other calls are accepted and go nowhere.
     """
 
-    def __init__(self, run_dir: Path):
+    def __init__(self, run_dir: Path, logs: bool = True):
         self.run_dir = Path(run_dir)
         self.run_dir.mkdir(parents=True, exist_ok=True)
+        self.logs = logs
         self._epochs_fh = open(self.run_dir / "epochs.csv", "w", newline="")
         self._epochs = csv.writer(self._epochs_fh)
         self._epochs.writerow(EPOCH_COLUMNS)
-        self._states_fh = open(self.run_dir / "states.csv", "w", newline="")
+        self._states_fh = self._log("states.csv", "w")
         csv.writer(self._states_fh).writerow(STATE_COLUMNS)
-        self._rx = open(self.run_dir / "uart0-rx.bin", "wb")
-        self._tx = open(self.run_dir / "uart0-tx.bin", "wb")
-        self._io = open(self.run_dir / "io.log", "wb")
-        self._nmea = open(self.run_dir / "gps.nmea", "w", newline="")
+        self._rx = self._log("uart0-rx.bin", "wb")
+        self._tx = self._log("uart0-tx.bin", "wb")
+        self._io = self._log("io.log", "wb")
+        self._nmea = self._log("gps.nmea", "w")
         self._files = [self._epochs_fh, self._states_fh, self._rx, self._tx, self._io, self._nmea]
         self.io_tick = 0   # the clock value stamped on io.log lines
         self._io_pending: list = []   # (tick, direction, lines) not yet written
         self._track: GpxTrack | None = None
         self._utc: UtcClock | None = None
+
+    def _log(self, name: str, mode: str):
+        if not self.logs:
+            return _Discard()
+        if "b" in mode:
+            return open(self.run_dir / name, mode)
+        return open(self.run_dir / name, mode, newline="")
 
     # -- epochs.csv --------------------------------------------------------------------
     # The csv module writes None as an empty cell and a float as repr() does: the
@@ -158,6 +184,8 @@ class RunWriter:
         name : str
             The track's name (the scenario).
         """
+        if not self.logs:
+            return
         from hil.report.gpx import named_waypoints
         self._utc = UtcClock(start)
         self._track = GpxTrack(self.run_dir / TRACK_GPX, named_waypoints(waypoints_lat_lon), name)
@@ -193,7 +221,7 @@ class RunWriter:
         """Log io lines, ``direction`` ``>`` (to the board) or ``<``: one line (str or
         bytes) or a list of them, stamped with the current :attr:`io_tick`."""
         lines = text if isinstance(text, list) else [text]
-        if lines:
+        if lines and self.logs:
             self._io_pending.append((self.io_tick, direction, lines))
 
     def _write_io(self) -> None:

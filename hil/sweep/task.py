@@ -83,7 +83,9 @@ def run_task(task: dict) -> dict:
     printed = io.StringIO()
     try:
         with contextlib.redirect_stderr(printed):
-            cfg = load_config(task["base"], list(task["overrides"]) + ["output.plots=false"])
+            # A run nobody keeps writes what its record needs (summary.json, epochs.csv).
+            lean = ["output.logs=false"] if task.get("keep", "failed") == "none" else []
+            cfg = load_config(task["base"], [*task["overrides"], "output.plots=false", *lean])
             result = run_bench(cfg, run_dir, progress="none", boards=_SPARES)
         summary, error, exit_code = result.summary, result.error, result.exit_code
     except ConfigError as exc:

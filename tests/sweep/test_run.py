@@ -70,6 +70,22 @@ def test_keep_failed_removes_the_directories_of_passed_runs(write_sweep, tmp_pat
     assert worst["index"] == 1 and worst["passed"] is False
 
 
+def test_keep_none_runs_write_only_their_record_and_give_the_same_rows(write_sweep, tmp_path):
+    spec, runs = prepare(write_sweep(GRID_2X2))
+    run_sweep(spec, runs, tmp_path / "all", LocalPool(2), keep="all", plots=False)
+    run_sweep(spec, runs, tmp_path / "none", LocalPool(2), keep="none", plots=False)
+    # The lean runs (output.logs = false) leave no directory, and their rows are the
+    # full runs' rows but for the wall clock.
+    assert not (tmp_path / "none" / "runs").exists() or not any((tmp_path / "none" / "runs").iterdir())
+    wall = {"wall_s", "wall_seconds", "real_time_factor", "startup_seconds"}
+    def by_index(out):
+        return {r["index"]: {k: v for k, v in r.items() if k not in wall} for r in rows(out)}
+    assert by_index(tmp_path / "none") == by_index(tmp_path / "all")
+    def tracks(out):     # in the order the runs finished
+        return sorted((out / "tracks.jsonl").read_text().splitlines())
+    assert tracks(tmp_path / "none") == tracks(tmp_path / "all")
+
+
 def test_a_dead_worker_costs_one_retry_then_the_run_is_lost(monkeypatch):
     import hil.sweep.task
     def fake(task):

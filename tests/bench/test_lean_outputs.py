@@ -1,0 +1,31 @@
+"""``output.logs = false``: a run that writes only its record, flying the same flight."""
+import pytest
+
+from bench_helpers import config, read_summary
+from hil.config import ConfigError, loads_config
+from hil.runner import run_bench
+
+#: What differs between two flights of the same configuration: where and how fast.
+WALL_CLOCK = {"wall_seconds", "real_time_factor", "startup_seconds"}
+
+
+def test_logs_off_writes_the_record_only_and_flies_the_same_flight(default_run, tmp_path):
+    lean = run_bench(config("output.logs=false"), tmp_path / "lean")
+    names = sorted(p.name for p in lean.run_dir.iterdir())
+    assert names == ["board-stderr.log", "epochs.csv", "summary.json"]
+    full_dir = default_run.run_dir
+    # epochs.csv is byte for byte the full run's, and so is every figure of the summary.
+    assert (lean.run_dir / "epochs.csv").read_bytes() == (full_dir / "epochs.csv").read_bytes()
+    full, got = read_summary(full_dir), read_summary(lean.run_dir)
+    full["board"].pop("pid"), got["board"].pop("pid")
+    assert got["uart0_tx_sha256"] == full["uart0_tx_sha256"]
+    assert {k: v for k, v in got.items() if k not in WALL_CLOCK} == \
+        {k: v for k, v in full.items() if k not in WALL_CLOCK}
+    assert got["complete"] is True and lean.exit_code == default_run.exit_code
+
+
+def test_logs_off_with_plots_on_is_refused_naming_both_keys():
+    with pytest.raises(ConfigError) as err:
+        loads_config("[output]\nlogs = false\nplots = true\n", "lean.toml", [])
+    message = str(err.value)
+    assert "lean.toml" in message and "[output] plots" in message and "logs = false" in message
