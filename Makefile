@@ -19,14 +19,22 @@ $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
 	$(PIP) install -e '.[test]'
 	@touch $@ $(VENV)/.installed-run
 
-run: $(VENV)/.installed-run
+# Byte-compiled once per change of the sources: an environment with
+# PYTHONDONTWRITEBYTECODE set would otherwise compile every module at every start,
+# the host's and each board process's (README, "Speed").
+SOURCES := $(shell find hil firmware_model nmea -name '*.py')
+$(VENV)/.compiled: $(SOURCES) | $(BIN)/python
+	$(BIN)/python -m compileall -q hil firmware_model nmea
+	@touch $@
+
+run: $(VENV)/.installed-run $(VENV)/.compiled
 	$(BIN)/hil run bench.toml
 
-test: $(VENV)/.installed-test
+test: $(VENV)/.installed-test $(VENV)/.compiled
 	$(BIN)/python -m mypy
 	$(BIN)/python -m pytest
 
-bench: $(VENV)/.installed-test
+bench: $(VENV)/.installed-test $(VENV)/.compiled
 	$(BIN)/python benchmarks/run_all.py
 
 clean:
