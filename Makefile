@@ -11,12 +11,16 @@ PIP    := $(BIN)/python -m pip --disable-pip-version-check -q
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 
+# An editable install in setuptools' "compat" mode is a path entry in a .pth file: the
+# default mode's import hook costs every process start some 15 ms.
+EDITABLE := --config-settings editable_mode=compat -e
+
 $(VENV)/.installed-run: pyproject.toml | $(BIN)/python
-	$(PIP) install -e .
+	$(PIP) install $(EDITABLE) .
 	@touch $@
 
 $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
-	$(PIP) install -e '.[test]'
+	$(PIP) install $(EDITABLE) '.[test]'
 	@touch $@ $(VENV)/.installed-run
 
 # Byte-compiled once per change of the sources: an environment with
