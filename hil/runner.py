@@ -65,15 +65,19 @@ class RunResult:
         return EXIT_PASSED if self.summary.get("passed") else EXIT_FAILED
 
 
-def start_board(cfg, run_dir: Path, io_log):
-    """Start the emulated board, open the real one or build the design board, per ``[board]``."""
+def start_board(cfg, run_dir: Path, io_log, wait: bool = True):
+    """Start the emulated board, open the real one or build the design board, per ``[board]``.
+
+    ``wait=False``: an emulated board's process is started and left to boot; its
+    ``become_ready()`` waits for the hello (the other kinds are ready at once).
+    """
     b = cfg.board
     if b.kind == "model":
         from hil.model.board import ModelBoard
         return ModelBoard(cfg, timeout_s=b.board_timeout_s, io_log=io_log)
     if b.kind == "emulated":
         return EmulatedBoard(firmware_build_json(cfg), timeout_s=b.board_timeout_s, io_log=io_log,
-                             stderr_path=run_dir / "board-stderr.log")
+                             stderr_path=run_dir / "board-stderr.log", wait=wait)
     return SerialBoard(b.uart0, b.io or None, baud=b.baud, timeout_s=b.board_timeout_s, io_log=io_log,
                        io_baud=b.io_baud)
 
@@ -100,19 +104,17 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
     RunResult; a board or link failure is reported in ``error`` (exit code 3), with every
     file written up to the last epoch intact.
     """
-    from hil.bench import Bench, flight_steps
     from hil.config import config_warnings, firmware_differs_from_listing
-    from hil.dynamics import jit
-    from hil.faults import FaultPlan
-    from hil.report.html import write_run_report
-    from hil.report.summary import build_summary
     from hil.report.writer import RunWriter
-    from hil.sensors.capture import capture_setup
 
-    cfg, _, capture_notes = capture_setup(cfg)     # raises CaptureError (a ConfigError) for a bad log
-    # The slow parts of the start first, so that they overlap the board's start-up.
+    capture_notes: list = []
+    if cfg.gps.capture:
+        from hil.sensors.capture import capture_setup
+        cfg, _, capture_notes = capture_setup(cfg)     # raises CaptureError (a ConfigError) for a bad log
+    # The slow parts of the start first, so that they overlap the board's start-up: the
+    # plot worker (matplotlib), the board process, then the bench's own imports and the
+    # compiled kernel (numba) while the board boots.
     plotter = _start_plotter() if cfg.output.plots else None
-    jit.preload(flight_steps(cfg.scenario)[1])
     writer = board = bar = None
     error_seen = True   # until the run ends normally: a failed board is killed, not asked
     try:
@@ -125,8 +127,18 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
                 click.echo(f"hil: emulated firmware built with {change}", err=True)
         t0 = time.monotonic()
         try:
-            board = (boards or start_board)(cfg, run_dir, writer.io_line)
+            if boards is not None:
+                board = boards(cfg, run_dir, writer.io_line)
+            else:
+                board = start_board(cfg, run_dir, writer.io_line, wait=False)
+            from hil.bench import Bench, flight_steps
+            from hil.dynamics import jit
+            from hil.faults import FaultPlan
+            jit.preload(flight_steps(cfg.scenario)[1])
+            if isinstance(board, EmulatedBoard) and boards is None:
+                board.become_ready()
         except (BoardFailure, LinkError) as exc:
+            from hil.report.html import write_run_report
             summary = {"scenario": cfg.scenario.name, "complete": False, "passed": False,
                        "error": f"the board did not start: {exc}"}
             writer.write_summary(summary)
@@ -157,6 +169,8 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
         except (BoardFailure, LinkError):
             error = bench.error
             flight = bench.result(complete=False)
+        from hil.report.html import write_run_report
+        from hil.report.summary import build_summary
         summary = build_summary(flight, cfg.criteria)     # as the loop wrote it last
         error_seen = error is not None
         # Until the plots, the KML and the report are written the run directory is not
