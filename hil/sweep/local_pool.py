@@ -10,6 +10,7 @@ import multiprocessing
 import multiprocessing.connection
 import os
 import signal
+import threading
 from collections import deque
 from multiprocessing.context import ForkContext, SpawnContext
 from typing import TYPE_CHECKING, Iterable, Iterator
@@ -22,12 +23,18 @@ if TYPE_CHECKING:
     from multiprocessing.connection import _ConnectionBase
 
 
-def _worker(conn: multiprocessing.connection.Connection) -> None:
+def warm_up() -> None:
+    """Load what every run needs once: the bench's modules and the compiled kernel."""
+    import hil.runner  # noqa: F401
+    from hil.dynamics import jit
+    jit.kernel_for(None)
+
+
+def _worker(conn: multiprocessing.connection.Connection, warm: bool) -> None:
     # The sweep's parent owns Ctrl-C: it stops the workers itself.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     from hil.sweep.task import run_task
-    import hil.runner  # noqa: F401  (warm: imported once per worker, not per run)
     while True:
         try:
             task = conn.recv()
@@ -35,15 +42,21 @@ def _worker(conn: multiprocessing.connection.Connection) -> None:
             return
         if task is None:
             return
-        conn.send(run_task(task))
+        conn.send(run_task(task, warm=warm))
 
 
 class _Slot:
-    """One worker process, its pipe, and the task it is on."""
+    """One worker process, its pipe, and the task it is on.
 
-    def __init__(self, ctx: ForkContext | SpawnContext):
+    ``warm``: the worker loads the compiled kernel for its runs (a forked worker whose
+    parent has it already loaded gets it for free); a cold one flies with the Python
+    kernel, bit for bit the same, and loads nothing.
+    """
+
+    def __init__(self, ctx: ForkContext | SpawnContext, warm: bool = True):
         self.conn, child = ctx.Pipe()
-        self.proc = ctx.Process(target=_worker, args=(child,), daemon=True)
+        self.warm = warm
+        self.proc = ctx.Process(target=_worker, args=(child, warm), daemon=True)
         self.proc.start()
         child.close()
         self.task: dict | None = None
@@ -75,10 +88,23 @@ class LocalPool(Executor):
             multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods()
             else multiprocessing.get_context("spawn"))
         self._slots: list[_Slot] = []
+        self._parent_warm = False   # this process has loaded what a run needs
 
     def run(self, tasks: Iterable[dict]) -> Iterator[dict]:
         pending = deque(dict(t, attempt=1) for t in tasks)
-        while len(self._slots) < min(self.workers, len(pending)):
+        n_slots = min(self.workers, len(pending))
+        # Forked workers inherit what the parent has loaded. So the parent loads the
+        # compiled kernel once, in a thread, while one cold worker flies the first run
+        # with the Python kernel; the other workers are forked warm when it is loaded,
+        # and the cold one is replaced by a warm one after its run. (Spawned workers
+        # inherit nothing: each warms itself.)
+        warming = self._ctx.get_start_method() == "fork" and len(pending) > 1 and not self._parent_warm
+        if warming:
+            warmed_r, warmed_w = multiprocessing.Pipe(duplex=False)
+            loader = threading.Thread(target=self._warm_parent, args=(warmed_w,), daemon=True)
+            self._slots.append(_Slot(self._ctx, warm=False))
+            loader.start()
+        while len(self._slots) < n_slots and not warming:
             self._slots.append(_Slot(self._ctx))
         busy = 0
         while pending or busy:
@@ -88,11 +114,20 @@ class LocalPool(Executor):
                     slot.conn.send(slot.task)
                     busy += 1
             # the pipes and the process sentinels, as wait() hands them back
-            watch: dict[_ConnectionBase | socket.socket | int, _Slot] = {
+            watch: dict[_ConnectionBase | socket.socket | int, _Slot | None] = {
                 s.conn: s for s in self._slots if s.task is not None}
             watch.update({s.proc.sentinel: s for s in self._slots if s.task is not None})
+            if warming:
+                watch[warmed_r] = None
             for ready in multiprocessing.connection.wait(list(watch)):
                 slot = watch[ready]
+                if slot is None:        # the parent is warm: fork the other workers
+                    loader.join()
+                    warmed_r.close()
+                    warming = False
+                    while len(self._slots) < n_slots:
+                        self._slots.append(_Slot(self._ctx))
+                    continue
                 if slot.task is None:
                     continue            # its pipe and its sentinel both fired
                 task = slot.task
@@ -105,6 +140,10 @@ class LocalPool(Executor):
                 if record is not None:
                     slot.task = None
                     busy -= 1
+                    if not slot.warm and not warming and pending:
+                        # its first run is done and a warm worker can be had: swap
+                        slot.stop()
+                        self._slots[self._slots.index(slot)] = _Slot(self._ctx)
                     yield record
                     continue
                 # The worker died under this task: replace it, retry the task once.
@@ -113,12 +152,23 @@ class LocalPool(Executor):
                 how = f"killed by signal {-code}" if code is not None and code < 0 else f"exit status {code}"
                 slot.task = None
                 busy -= 1
+                if warming:
+                    # No fork while the loader thread may hold an import lock.
+                    loader.join()
                 self._slots[self._slots.index(slot)] = _Slot(self._ctx)
                 slot.conn.close()
                 if task["attempt"] < MAX_ATTEMPTS:
                     pending.appendleft(dict(task, attempt=task["attempt"] + 1))
                 else:
                     yield lost_record(task, f"its worker died twice (last: {how})")
+
+    def _warm_parent(self, done) -> None:
+        try:
+            warm_up()
+        finally:
+            self._parent_warm = True
+            done.send(True)
+            done.close()
 
     def close(self) -> None:
         slots, self._slots = self._slots, []

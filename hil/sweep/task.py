@@ -41,7 +41,7 @@ def _track(run_dir: Path) -> list[list[float]]:
     return out[::step]
 
 
-def run_task(task: dict) -> dict:
+def run_task(task: dict, warm: bool = True) -> dict:
     """Fly one run of a sweep and return its record.
 
     Parameters
@@ -49,6 +49,9 @@ def run_task(task: dict) -> dict:
     task : dict
         ``index``, ``run_id``, ``base`` (bench file), ``overrides`` (``--set`` strings),
         ``run_dir`` and ``keep`` (``failed``, ``all`` or ``none``).
+    warm : bool
+        Load the compiled kernel first (once per process; bit-identical to the Python
+        one). False: a run flown while the pool's parent loads it (see local_pool).
 
     Returns
     -------
@@ -64,7 +67,8 @@ def run_task(task: dict) -> dict:
 
     # A worker flies many runs: the compiled kernel (bit-identical to the Python one)
     # pays for its load once per process, from the first run on.
-    jit.kernel_for(None)
+    if warm:
+        jit.kernel_for(None)
     global _SPARES
     runs_dir = Path(task["run_dir"]).parent
     if _SPARES is None or _SPARES.scratch_dir != runs_dir:

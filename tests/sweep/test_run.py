@@ -88,7 +88,7 @@ def test_keep_none_runs_write_only_their_record_and_give_the_same_rows(write_swe
 
 def test_a_dead_worker_costs_one_retry_then_the_run_is_lost(monkeypatch):
     import hil.sweep.task
-    def fake(task):
+    def fake(task, warm=True):
         if task["index"] == 1 or task["attempt"] == 1:
             os._exit(9)        # the worker dies under the task
         return {"index": task["index"], "run_id": task["run_id"], "exit_code": 0, "attempt": task["attempt"]}
