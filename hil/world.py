@@ -15,7 +15,7 @@ from hil import compose
 from hil.actuation.copilot import Copilot
 from hil.actuation.dac7512 import Dac7512Decoder
 from hil.dynamics import jit
-from hil.dynamics.eom import outputs, re2b_tuple
+from hil.dynamics.eom import outputs_tuple, re2b_tuple
 from hil.dynamics.kernel import pack_ir
 from hil.dynamics.params import AEROSONDE
 from hil.dynamics.trim import trim
@@ -174,7 +174,7 @@ class World:
         """Airspeed, angles of attack and sideslip, ground velocity... of the current state
         (:func:`hil.dynamics.eom.outputs`), computed once per state and wind."""
         if self._outputs_of is not self.state or self._outputs_wind is not self.wind_ned_mps:
-            self._outputs = outputs(self.state, self.wind_ned_mps, self.params)
+            self._outputs = outputs_tuple(self.state, self.wind_ned_mps, self.params.rho_kg_m3)
             self._outputs_of, self._outputs_wind = self.state, self.wind_ned_mps
         return self._outputs
 

@@ -259,23 +259,26 @@ def outputs(state, wind_ned_mps=(0.0, 0.0, 0.0), params: AircraftParams = AEROSO
     """Derived outputs (eqs. 3.17-3.19) of a state in a wind; see :class:`Outputs`."""
     _check_len("state", state, 12)
     _check_len("wind_ned_mps", wind_ned_mps, 3)
-    ur, vr, wr = _air_relative(state, wind_ned_mps)
+    return outputs_tuple(tuple(map(float, state)), tuple(map(float, wind_ned_mps)), params.rho_kg_m3)
+
+
+def outputs_tuple(s, w, rho_kg_m3: float) -> Outputs:
+    """:func:`outputs` of a state ``s`` (12 floats) in a wind ``w`` (3 floats) and air
+    of density ``rho_kg_m3``, without the input checks: the loop calls it at every
+    stretch of physics steps."""
+    (r11, r12, r13, r21, r22, r23, r31, r32, r33) = re2b_tuple(s[3], s[4], s[5])
+    wn, we, wd = w
+    u, v, ww = s[6], s[7], s[8]
+    # The air-relative velocity (as _air_relative), then the ground velocity, with the
+    # same rotation.
+    ur = u - (r11 * wn + r12 * we + r13 * wd)
+    vr = v - (r21 * wn + r22 * we + r23 * wd)
+    wr = ww - (r31 * wn + r32 * we + r33 * wd)
     vt = _sqrt(ur * ur + vr * vr + wr * wr)
-    (r11, r12, r13, r21, r22, r23, r31, r32, r33) = re2b_tuple(
-        float(state[3]), float(state[4]), float(state[5]))
-    u, v, w = float(state[6]), float(state[7]), float(state[8])
-    dn = r11 * u + r21 * v + r31 * w
-    de = r12 * u + r22 * v + r32 * w
-    dd = r13 * u + r23 * v + r33 * w
+    dn = r11 * u + r21 * v + r31 * ww
+    de = r12 * u + r22 * v + r32 * ww
+    dd = r13 * u + r23 * v + r33 * ww
     ground = _sqrt(dn * dn + de * de)
-    return Outputs(
-        airspeed_mps=vt,
-        alpha_rad=_atan2(wr, ur),
-        beta_rad=_asin(vr / vt) if vt > 0.0 else 0.0,
-        altitude_m=-float(state[2]),
-        vn_mps=dn, ve_mps=de, vd_mps=dd,
-        ground_speed_mps=ground,
-        course_rad=_atan2(de, dn),
-        flight_path_rad=_atan2(-dd, ground),
-        dynamic_pressure_pa=0.5 * params.rho_kg_m3 * vt * vt,
-    )
+    return Outputs(vt, _atan2(wr, ur), _asin(vr / vt) if vt > 0.0 else 0.0, -s[2],
+                   dn, de, dd, ground, _atan2(de, dn), _atan2(-dd, ground),
+                   0.5 * rho_kg_m3 * vt * vt)
