@@ -350,9 +350,11 @@ class Bench:
                 sync = self._hand_over(k, b, t_s)                      # 2.
                 if k % state_period == 0:
                     self._state_row(t_s)                               # 3.
-                n = self._steps_to_next_event(k) - k if batch and sync is None else 1
-                crashed = self._integrate(t_s, k + n, n)               # 4.
-                k += n
+                if batch and sync is None:
+                    k, crashed = self._fly(k)                          # 4.
+                else:
+                    crashed = self._integrate(t_s, k + 1, 1)
+                    k += 1
                 got = pacing.answer(sync, self._flush_logs, self._await_last)   # 5.
                 self._await_last = False
                 if got is not None:
@@ -473,10 +475,13 @@ class Bench:
             board.send_io_lines(lines, hold=pacing.hold_lines and not urgent)
         return sync
 
-    def _steps_to_next_event(self, k: int) -> int:
-        """The next step after ``k`` at which the host has something to do."""
+    def _steps_to_next_event(self, k: int, periodic: bool = True) -> int:
+        """The next step after ``k`` at which the host has something to do (``periodic``
+        False: not counting the analog updates and the states rows)."""
         vp, sp, sps = self.v_period_steps, self.state_period_steps, self.steps_per_s
-        nxt = min(self.total_steps, (k // sps + 1) * sps, (k // vp + 1) * vp, (k // sp + 1) * sp)
+        nxt = min(self.total_steps, (k // sps + 1) * sps)
+        if periodic:
+            nxt = min(nxt, (k // vp + 1) * vp, (k // sp + 1) * sp)
         due = self._wire.next_run_tick()
         if due is not None:
             nxt = min(nxt, max(k + 1, self._first_step_at(due)))
@@ -533,15 +538,67 @@ class Bench:
                                 zip(rows, np.atleast_1d(lat).tolist(), np.atleast_1d(lon).tolist())])
 
     # -- 4. the airframe ---------------------------------------------------------------------------
+    def _fly(self, k: int) -> tuple[int, bool]:
+        """Integrate from boundary ``k`` (batched) to the next one at which the board may
+        answer or something else than an analog update or a states row is due; returns
+        that boundary, or the one where the aircraft reached the ground, and whether it
+        did.
+
+        The analog updates and states rows on the way do not split the integration: one
+        kernel call gives the state at each of their boundaries, where the voltages and
+        the row are then taken, and the envelope checked, as if each stretch had been a
+        call of its own (same bits, same lines, same ticks, same order)."""
+        dt_s = 1.0 / self.steps_per_s
+        if self.pilot is not None or self.faults.next_reset_s() is not None:
+            end = self._steps_to_next_event(k)
+            return end, self._integrate(k * dt_s, end, end - k)
+        end = self._steps_to_next_event(k, periodic=False)
+        vp, sp = self.v_period_steps, self.state_period_steps
+        stops = sorted({*range((k // vp + 1) * vp, end, vp), *range((k // sp + 1) * sp, end, sp)})
+        if not stops:
+            return end, self._integrate(k * dt_s, end, end - k)
+        stops.append(end)
+        world = self.world
+        start = world.state, world.controls, world.copilot.loop_state
+        ends = world.step_stretches(dt_s, [j - i for i, j in zip([k, *stops], stops)])
+        last = world.state, world.controls
+        writer = self.writer
+        for j, (state, controls) in zip(stops, ends):
+            world.state, world.controls = state, controls
+            if self._reached_ground(j):
+                if j < end:
+                    # Back to the start and on to the ground only, as if the flight had
+                    # been integrated stretch by stretch.
+                    world.state, world.controls, world.copilot.loop_state = start
+                    world.step(dt_s, j - k)
+                return j, True
+            if j == end:
+                break
+            b = self.boundary_tick(j)
+            t_s = j * dt_s
+            self.sim_ticks = writer.io_tick = b
+            sync = self._hand_over(j, b, t_s)     # an analog update at most
+            assert sync is None, "a barrier inside a batched stretch"
+            if j % sp == 0:
+                self._state_row(t_s)
+        world.state, world.controls = last
+        return end, False
+
     def _integrate(self, t_s: float, k_end: int, n: int) -> bool:
         """``n`` physics steps from ``t_s`` to step ``k_end``, with the DAC outputs held;
         True when the aircraft has reached the ground (the envelope is checked at the end
         of every such stretch, at least every analog update)."""
         world = self.world
-        dt_s = 1.0 / self.steps_per_s
         if self.faults.varies_wind:
             world.wind_ned_mps = self.faults.wind(t_s, self.wind_base)
-        world.step(dt_s, n)
+        world.step(1.0 / self.steps_per_s, n)
+        return self._reached_ground(k_end)
+
+    def _reached_ground(self, k_end: int) -> bool:
+        """Check the envelope at the end of a stretch (at step ``k_end``); True when the
+        aircraft has reached the ground. Feeds a receiver with latency its history."""
+        world = self.world
+        dt_s = 1.0 / self.steps_per_s
         out = world.outputs()
         crashed = self.envelope.check(k_end * dt_s, world.alt_msl_m(), out.alpha_rad, out.beta_rad, out.airspeed_mps)
         if self.gps_observe:

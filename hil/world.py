@@ -11,6 +11,8 @@ import dataclasses
 import math
 from typing import Any
 
+import numpy as np
+
 from hil import compose
 from hil.actuation.copilot import Copilot
 from hil.actuation.dac7512 import Dac7512Decoder
@@ -40,7 +42,7 @@ class World:
     def __init__(self, cfg, rng=None, n_steps: int | None = None):
         self.cfg = cfg
         # The compiled kernel only for a flight long enough to earn its loading back.
-        self._inner_steps = jit.kernel_for(n_steps)
+        self._inner_steps, self._inner_segments = jit.kernels_for(n_steps)
         self.rng = rng
         self.params = AEROSONDE
         self._packed = self.params.packed
@@ -165,6 +167,17 @@ class World:
         self.state, self.controls, cop.loop_state = self._inner_steps(
             self.state, self.controls, self.wind_ned_mps, self._packed, self._ir_packed,
             self.dac_outputs_v(), self._cp_packed, cop.loop_state, dt_s, n_steps)
+
+    def step_stretches(self, dt_s: float, counts) -> list:
+        """:meth:`step` over stretches of ``counts[i]`` steps each, in one kernel call:
+        the same bits as one :meth:`step` per stretch. Returns the (state, controls) at
+        the end of each stretch; the world is left at the end of the last."""
+        cop = self.copilot
+        self.state, self.controls, cop.loop_state, ends = self._inner_segments(
+            self.state, self.controls, self.wind_ned_mps, self._packed, self._ir_packed,
+            self.dac_outputs_v(), self._cp_packed, cop.loop_state, dt_s,
+            np.asarray(counts, dtype=np.int64))
+        return ends
 
     # -- truth for the GPS receiver and the logs -----------------------------------------
     def alt_msl_m(self) -> float:

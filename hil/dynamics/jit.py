@@ -62,9 +62,10 @@ def _sources_digest(functions) -> str:
     return h.hexdigest()
 
 
-def _compile_chain(fn, njit):
-    """Compiled copy of ``fn`` whose globals point at compiled copies of its callees."""
-    done = {}
+def _compile_chain(fn, njit, done=None):
+    """Compiled copy of ``fn`` whose globals point at compiled copies of its callees
+    (``done``: function -> compiled copy, shared between chains that share callees)."""
+    done = {} if done is None else done
 
     def build(f):
         if f not in done:
@@ -88,38 +89,58 @@ def _entry(digest):
     return inner_steps
 
 
-_chain: Any = None         # the compiled chain once built (see _entry)
+def _segments_entry(digest):
+    # As _entry, for :func:`hil.dynamics.kernel.inner_segments` (its own name: numba
+    # names a cache entry after the function).
+    def inner_segments(s, c, w, k, ir, dac, cp, loop, dt, counts):
+        _sources = digest  # noqa: F841
+        return _segments_chain(s, c, w, k, ir, dac, cp, loop, dt, counts)
+    inner_segments.__doc__ = kernel.inner_segments.__doc__
+    return inner_segments
+
+
+_chain: Any = None         # the compiled chains once built (see _entry)
+_segments_chain: Any = None
 
 
 #: Physics steps from which a run uses the compiled kernel (see the module docstring).
 MIN_STEPS = 40_000
 
 _lock = threading.Lock()
-_loaded: tuple | None = None          # (active, inner_steps) once decided
+_loaded: tuple | None = None          # (active, inner_steps, inner_segments) once decided
 _loader: threading.Thread | None = None
 
 
 def _load():
-    global _chain
+    global _chain, _segments_chain
+    python = ("python", kernel.inner_steps, kernel.inner_segments)
     if os.environ.get("HIL_NO_JIT"):
-        return "python", kernel.inner_steps
+        return python
     try:
         import numba
+        import numpy as np
     except ImportError:
-        return "python", kernel.inner_steps
-    _chain = _compile_chain(kernel.inner_steps, numba.njit(fastmath=False))
-    digest = _sources_digest(_python_kernels(kernel.inner_steps))
-    try:
-        compiled = numba.njit(fastmath=False, cache=True)(_entry(digest))
-        compiled(*_warm_up_args())      # loads (or compiles) the machine code now
-    except RuntimeError as exc:
-        # No writable cache anywhere (a read-only install and HOME): compile in memory,
-        # every process anew, rather than fail the run.
-        if "cannot cache" not in str(exc):
-            raise
-        compiled = numba.njit(fastmath=False, cache=False)(_entry(digest))
-        compiled(*_warm_up_args())
-    return "numba", compiled
+        return python
+    njit = numba.njit(fastmath=False)
+    done: dict = {}
+    _chain = _compile_chain(kernel.inner_steps, njit, done)
+    _segments_chain = _compile_chain(kernel.inner_segments, njit, done)
+    digest = _sources_digest(_python_kernels(kernel.inner_segments))
+    no_counts = np.zeros(0, dtype=np.int64)
+    for cache in (True, False):
+        try:
+            compiled = numba.njit(fastmath=False, cache=cache)(_entry(digest))
+            segments = numba.njit(fastmath=False, cache=cache)(_segments_entry(digest))
+            # Loads (or compiles) the machine code now.
+            compiled(*_warm_up_args())
+            segments(*_warm_up_args()[:-1], no_counts)
+            break
+        except RuntimeError as exc:
+            # No writable cache anywhere (a read-only install and HOME): compile in
+            # memory, every process anew, rather than fail the run.
+            if not cache or "cannot cache" not in str(exc):
+                raise
+    return "numba", compiled, segments
 
 
 def _warm_up_args() -> tuple:
@@ -166,9 +187,15 @@ def preload(n_steps: int | None = None) -> None:
 def kernel_for(n_steps: int | None = None):
     """The inner-loop kernel for a flight of ``n_steps`` physics steps (None: the
     compiled one if it can be had)."""
+    return kernels_for(n_steps)[0]
+
+
+def kernels_for(n_steps: int | None = None) -> tuple:
+    """(inner_steps, inner_segments) for a flight of ``n_steps`` physics steps, both
+    compiled or both Python (see :func:`kernel_for`)."""
     if wants_compiled(n_steps):
-        return _compiled()[1]
-    return kernel.inner_steps
+        return _compiled()[1:]
+    return kernel.inner_steps, kernel.inner_segments
 
 
 def __getattr__(name):

@@ -65,3 +65,20 @@ def inner_steps(s, c, w, k, ir, dac, cp, loop, dt, n):
         c = (aileron, elevator, rudder, thrust)
         s = rk4_core(s, c, w, dt, 1, k)
     return s, c, loop
+
+
+def inner_segments(s, c, w, k, ir, dac, cp, loop, dt, counts):
+    """:func:`inner_steps` over several stretches in one call, with the state and the
+    controls at the end of each: ``counts[i]`` steps in stretch ``i`` (a 1-D int64
+    array). The same bits as one :func:`inner_steps` call per stretch.
+
+    Returns
+    -------
+    (state, controls, loop) after the last stretch, and a list of (state, controls) at
+    the end of each stretch.
+    """
+    ends = []
+    for n in counts:
+        s, c, loop = inner_steps(s, c, w, k, ir, dac, cp, loop, dt, n)
+        ends.append((s, c))
+    return s, c, loop, ends

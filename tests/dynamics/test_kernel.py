@@ -107,6 +107,29 @@ def test_calls_of_one_step_chain_like_one_call():
     assert (args[0], args[1], args[7]) == kernel.inner_steps(*TURN_CLIMB.kernel_args(50))
 
 
+# Stretches of unequal length, an empty one among them.
+COUNTS = (3, 17, 0, 50, 1, 29)
+
+
+def steps_per_stretch(inner_steps, case, counts):
+    """What one kernel call per stretch gives: the end and each stretch's (state, controls)."""
+    args = list(case.kernel_args(0))
+    ends = []
+    for n in counts:
+        args[-1] = n
+        args[0], args[1], args[7] = inner_steps(*args)
+        ends.append((args[0], args[1]))
+    return (args[0], args[1], args[7]), ends
+
+
+def test_segments_give_each_stretch_end_as_calls_per_stretch():
+    np = pytest.importorskip("numpy")
+    (s, c, loop), ends = steps_per_stretch(kernel.inner_steps, TURN_CLIMB, COUNTS)
+    got = kernel.inner_segments(*TURN_CLIMB.kernel_args(0)[:-1], np.array(COUNTS, dtype=np.int64))
+    assert got == (s, c, loop, ends)
+    assert len({e[0] for e in ends}) == len(COUNTS) - 1      # only the empty stretch repeats
+
+
 def test_zero_steps_return_inputs():
     a = TURN_CLIMB.kernel_args(0)
     assert kernel.inner_steps(*a) == (a[0], a[1], a[7])
@@ -135,6 +158,17 @@ needs_numba = pytest.mark.skipif(jit.ACTIVE != "numba",
 @pytest.mark.parametrize("case, n", [(TURN_CLIMB, 6000), (SATURATED, 150)])
 def test_numba_kernel_equals_python(case, n):
     assert jit.inner_steps(*case.kernel_args(n)) == kernel.inner_steps(*case.kernel_args(n))
+
+
+@needs_numba
+@pytest.mark.parametrize("case", [TURN_CLIMB, SATURATED])
+def test_numba_segments_equal_python(case):
+    import numpy as np
+    counts = np.array(COUNTS, dtype=np.int64)
+    _, segments = jit.kernels_for(None)
+    assert segments is not kernel.inner_segments
+    args = case.kernel_args(0)[:-1]
+    assert segments(*args, counts) == kernel.inner_segments(*args, counts)
 
 
 @needs_numba
@@ -170,7 +204,7 @@ def test_the_compiled_kernel_only_for_flights_that_repay_its_loading(monkeypatch
     monkeypatch.delenv("HIL_JIT")
     # Once loaded (a tool flying many runs), every flight uses it.
     loaded = object()
-    monkeypatch.setattr(jit, "_loaded", ("numba", loaded))
+    monkeypatch.setattr(jit, "_loaded", ("numba", loaded, None))
     assert jit.kernel_for(1) is loaded
 
 
@@ -185,6 +219,7 @@ def test_no_writable_cache_compiles_in_memory_instead_of_failing(monkeypatch):
     # A read-only install and HOME: numba cannot place its cache and raises; the bench
     # then compiles without one (docs/dynamics.md) and gets the same kernel.
     numba = pytest.importorskip("numba")
+    import numpy as np
     from hil.dynamics import jit
     real = numba.njit
 
@@ -196,9 +231,11 @@ def test_no_writable_cache_compiles_in_memory_instead_of_failing(monkeypatch):
         return real(*args, **kw)
     monkeypatch.setattr(numba, "njit", njit)
     monkeypatch.delenv("HIL_NO_JIT", raising=False)
-    active, compiled = jit._load()
+    active, compiled, segments = jit._load()
     assert active == "numba"
     args = list(jit._warm_up_args())
     args[0] = (0.0, 0.0, -992.0, 0.0, 0.0576, 0.0, 27.83, 0.0, 1.6, 0.0, 0.0, 0.0)   # level, 27.9 m/s
     args[1] = (0.0, -0.023, 0.0, 11.0)
     assert compiled(*args[:-1], 5) == kernel.inner_steps(*args[:-1], 5)     # bit for bit
+    counts = np.array([2, 3], dtype=np.int64)
+    assert segments(*args[:-1], counts) == kernel.inner_segments(*args[:-1], counts)
