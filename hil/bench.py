@@ -562,7 +562,8 @@ class Bench:
         start = world.state, world.controls, world.copilot.loop_state
         ends = world.step_stretches(dt_s, [j - i for i, j in zip([k, *stops], stops)])
         last = world.state, world.controls
-        writer = self.writer
+        writer, board, pacing = self.writer, self.board, self.pacing
+        assert pacing is not None       # set by run()
         for j, (state, controls) in zip(stops, ends):
             world.state, world.controls = state, controls
             if self._reached_ground(j):
@@ -577,8 +578,13 @@ class Bench:
             b = self.boundary_tick(j)
             t_s = j * dt_s
             self.sim_ticks = writer.io_tick = b
-            sync = self._hand_over(j, b, t_s)     # an analog update at most
-            assert sync is None, "a barrier inside a batched stretch"
+            if j % vp == 0:
+                # What _hand_over does at a boundary with only the analog update due (no
+                # pilot, no reset to come, no uart0 run before ``end``).
+                lines: list = []
+                pacing.clock_to(b, lines)
+                lines.append(iop.voltages_line(*world.adc_voltages()))
+                board.send_io_lines(lines, hold=True)
             if j % sp == 0:
                 self._state_row(t_s)
         world.state, world.controls = last
