@@ -1,0 +1,70 @@
+"""Flying through the analog updates and states rows in one kernel call changes nothing:
+the run gives the same files as one kernel call per stretch (docs/bench.md, loop step 4)."""
+from __future__ import annotations
+
+import re
+import shutil
+
+import pytest
+
+from hil import bench
+from hil.config import load_config
+from hil.runner import run_bench
+from hil.world import World
+
+from bench_helpers import REPO
+
+# What differs between two runs of the same flight: the wall clock and the board's pid.
+WALL = re.compile(rb'"(pid|wall_seconds|real_time_factor|startup_seconds|wall_s|created|started_at'
+                  rb'|timing[^"]*|lateness[^"]*)": [^,\n}]*')
+HTML_WALL = re.compile(rb'<tr><td>(wall-clock time|real-time factor|board start-up)</td>'
+                       rb'<td class="num">[^<]*</td></tr>')
+
+
+def stretch_by_stretch(self, k):
+    """The loop's step 4 as one kernel call per stretch: to the next analog update,
+    states row or anything else due."""
+    end = self._steps_to_next_event(k)
+    return end, self._integrate(k / self.steps_per_s, end, end - k)
+
+
+def files(run_dir):
+    out = {}
+    for path in sorted(run_dir.rglob("*")):
+        if path.is_file() and path.suffix != ".png":
+            data = path.read_bytes()
+            if path.name in ("summary.json", "properties.json", "report.html"):
+                data = HTML_WALL.sub(b"", WALL.sub(lambda m: b'"' + m.group(1) + b'": X', data))
+            out[str(path.relative_to(run_dir))] = data
+    return out
+
+
+def flown(tmp_path, sets):
+    """The run's files (each run in the same directory: the reports name it)."""
+    cfg = load_config(REPO / "bench.toml", ["output.plots=false", *sets])
+    run_dir = tmp_path / "run"
+    run_bench(cfg, run_dir, progress="none")
+    got = files(run_dir)
+    shutil.rmtree(run_dir)
+    return got
+
+
+@pytest.mark.parametrize("sets", [
+    # Into the ground (docs/sweeps.md): the impact falls inside a stretch.
+    ["ir.roll_vmax_v=2.7", "scenario.duration_s=60"],
+    # Analog updates and rows at other rates than each other.
+    ["scenario.duration_s=12", "output.states_rate_hz=50", "ir.update_hz=5"],
+])
+def test_one_call_through_the_periodic_boundaries_gives_the_same_files(tmp_path, monkeypatch, sets):
+    calls = []
+    real = World.step_stretches
+    monkeypatch.setattr(World, "step_stretches", lambda w, dt_s, counts: calls.append(len(counts)) or real(w, dt_s, counts))
+    merged = flown(tmp_path, sets)
+    assert calls and max(calls) >= 3        # several boundaries in one call
+    monkeypatch.setattr(bench.Bench, "_fly", stretch_by_stretch)
+    split = flown(tmp_path, sets)
+    assert merged.keys() == split.keys() and "states.csv" in merged and "io.log" in merged
+    for name in merged:
+        assert merged[name] == split[name], name
+    if sets[0].startswith("ir.roll"):
+        assert b'"crashed_at_s": null' not in merged["summary.json"]
