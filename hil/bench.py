@@ -495,13 +495,14 @@ class Bench:
         return nxt
 
     # -- 3. the states log ----------------------------------------------------------------------
-    def _state_row(self, t_s: float) -> None:
+    def _state_row(self, t_s: float, commands_deg: tuple[float, float] | None = None) -> None:
         """Buffer one states.csv row; latitude and longitude are added per epoch, in one
-        vectorised conversion (see :meth:`_flush_states`)."""
+        vectorised conversion (see :meth:`_flush_states`). ``commands_deg``: the pitch
+        and bank commands of the DAC outputs, if known (they hold over a stretch)."""
         w = self.world
         s = w.state
         out = w.outputs()
-        pitch_cmd, roll_cmd = w.commanded_angles_deg(self._dac_vmax_v, self._dac_voffset_v)
+        pitch_cmd, roll_cmd = commands_deg or w.commanded_angles_deg(self._dac_vmax_v, self._dac_voffset_v)
         deg = math.degrees
         c = w.controls
         self._states_pending.append((
@@ -564,6 +565,7 @@ class Bench:
         last = world.state, world.controls
         writer, board, pacing = self.writer, self.board, self.pacing
         assert pacing is not None       # set by run()
+        commands_deg = world.commanded_angles_deg(self._dac_vmax_v, self._dac_voffset_v)
         for j, (state, controls) in zip(stops, ends):
             world.state, world.controls = state, controls
             if self._reached_ground(j):
@@ -586,7 +588,7 @@ class Bench:
                 lines.append(iop.voltages_line(*world.adc_voltages()))
                 board.send_io_lines(lines, hold=True)
             if j % sp == 0:
-                self._state_row(t_s)
+                self._state_row(t_s, commands_deg)
         world.state, world.controls = last
         return end, False
 
