@@ -177,7 +177,8 @@ class Board:
         Timer A counts as the firmware configured it; at each rising edge of its OUT1 the
         ADC12 converts the held voltages (if the firmware armed it) and its interrupt runs.
         """
-        if isinstance(aclk_ticks, bool) or not isinstance(aclk_ticks, int) or aclk_ticks < 0:
+        if (type(aclk_ticks) is not int and (isinstance(aclk_ticks, bool) or not isinstance(aclk_ticks, int))
+                or aclk_ticks < 0):
             raise ValueError(f"aclk_ticks: expected a non-negative int, got {aclk_ticks!r}")
         start = self.aclk_ticks
         rises = self.mcu.TA.advance(aclk_ticks)

@@ -42,6 +42,9 @@ MAX_TICKS_PER_LINE = 3600 * ACLK_HZ
 REALTIME_POLL_S = 0.01
 
 _QUOTE_CHARS = 60
+#: The io lines of P5OUT values, and of SPI bytes by ``p5out << 8 | byte`` as they come.
+_P_LINES = tuple(b"P %02x\n" % v for v in range(256))
+_D_LINES: dict = {}
 
 
 class _Stop(Exception):
@@ -221,20 +224,28 @@ class BoardServer:
         events = self.board.take_events()
         if not events:
             return
-        # Most events are uart0 bytes (the 98-byte record): those in one sweep.
-        tx = [ev[1] for ev in events if ev[0] == "TX0"]
-        self._tx += bytes(tx)
-        if len(tx) == len(events):
-            return
-        out = self._out
+        if events[0][0] == "TX0":
+            # A main-loop pass gives only uart0 bytes (the 98-byte record): those in one sweep.
+            tx = [ev[1] for ev in events if ev[0] == "TX0"]
+            self._tx += bytes(tx)
+            if len(tx) == len(events):
+                return
+        else:
+            tx = None
+        out, tx_all = self._out, self._tx
         for ev in events:
             kind = ev[0]
-            if kind == "TX0":
-                continue
             if kind == "SPI":
-                out.append(b"D %02x %02x\n" % (ev[1], ev[2]))
+                key = ev[1] << 8 | ev[2]
+                line = _D_LINES.get(key)
+                if line is None:
+                    line = _D_LINES[key] = b"D %02x %02x\n" % (ev[1], ev[2])
+                out.append(line)
             elif kind == "P5":
-                out.append(b"P %02x\n" % ev[1])
+                out.append(_P_LINES[ev[1]])
+            elif kind == "TX0":
+                if tx is None:
+                    tx_all.append(ev[1])
             else:
                 out.append(("E %s\n" % str(ev[1]).replace("\n", " ")).encode("ascii", "replace"))
 
@@ -284,6 +295,58 @@ class BoardServer:
         self._io_partial = partial
         return lines
 
+    def handle_lines(self, lines: list) -> bool:
+        """Act on io lines (no LF) in order; False when the board should stop (the lines
+        after the one that stopped it are not acted on).
+
+        The lines of a lock-step run are almost all well-formed ``T``, ``V`` and ``S``:
+        those take a short way here, with the same effect as :meth:`handle_line`, which
+        gets every other line (and answers the malformed ones).
+        """
+        board = self.board
+        if self.realtime:
+            for line in lines:
+                if not self.handle_line(line):
+                    return False
+            return True
+        advance, set_analog_inputs = board.advance, board.set_analog_inputs
+        for line in lines:
+            fields = line.split()
+            n = len(fields)
+            if n == 2 and len(line) <= MAX_LINE_BYTES:
+                kind, count = fields
+                if count.isdigit():
+                    if kind == b"T":
+                        ticks = int(count)
+                        if ticks <= MAX_TICKS_PER_LINE:
+                            advance(ticks)
+                            continue
+                    elif kind == b"S":
+                        if not self._barrier(int(count)):
+                            return False
+                        continue
+            elif n == 5 and fields[0] == b"V" and len(line) <= MAX_LINE_BYTES:
+                try:
+                    volts = (float(fields[1]), float(fields[2]), float(fields[3]), float(fields[4]))
+                except ValueError:
+                    volts = None
+                if (volts is not None and isfinite(volts[0]) and isfinite(volts[1])
+                        and isfinite(volts[2]) and isfinite(volts[3]) and b"_" not in line):
+                    set_analog_inputs(*volts)
+                    continue
+            if not self.handle_line(line):
+                return False
+        return True
+
+    def _barrier(self, total: int) -> bool:
+        """Lock-step ``S total``: take uart0 up to ``total`` bytes, run one main-loop pass
+        and answer; False when the board should stop meanwhile."""
+        if not self._release_rx(total):
+            return False
+        self.board.main_pass()
+        self._answer(b"S %d %d\n" % (total, self.board.aclk_ticks))
+        return True
+
     def handle_line(self, line: bytes) -> bool:
         """Act on one io line (no LF); False when the board should stop."""
         if len(line) > MAX_LINE_BYTES:
@@ -310,11 +373,8 @@ class BoardServer:
                     raise ProtocolError(f"{exc}; {_G_FORM}") from None
             elif kind == b"S":
                 total = parse_count(fields, "byte count", _S_FORM)
-                if not self.realtime:
-                    if not self._release_rx(total):
-                        return False
-                    self.board.main_pass()
-                    self._answer(b"S %d %d\n" % (total, self.board.aclk_ticks))
+                if not self.realtime and not self._barrier(total):
+                    return False
             elif kind in (b"R", b"I", b"Q"):
                 if len(fields) > 1:
                     raise ProtocolError(f"{kind.decode()} takes no arguments")
@@ -394,10 +454,9 @@ class BoardServer:
                 continue
             if data is None:
                 return 0
-            for line in self._lines(data):
-                if not self.handle_line(line):
-                    self.flush()
-                    return 0
+            if not self.handle_lines(self._lines(data)):
+                self.flush()
+                return 0
 
     def now_ticks(self) -> int:
         """Real time: ACLK ticks since power-on by the clock."""
@@ -428,11 +487,9 @@ class BoardServer:
             if link is self.uart0:
                 self.board.rx(data)
                 self.board.main_pass()     # the record of a fix goes out at once
-            else:
-                for line in self._lines(data):
-                    if not self.handle_line(line):
-                        self.flush()
-                        return False
+            elif not self.handle_lines(self._lines(data)):
+                self.flush()
+                return False
         self.flush()
         return True
 
