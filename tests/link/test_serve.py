@@ -328,6 +328,34 @@ def test_io_and_uart0_bytes_are_those_of_the_board_events_in_order():
     assert any(line.startswith("E out-of-bounds-write in usart0_rx") for line in expected)
 
 
+def test_the_short_way_for_t_v_and_s_answers_as_handle_line_does():
+    # Well-formed T, V and S lines take a short way in handle_lines; everything else,
+    # odd spacing included, goes to handle_line. Line by line through handle_line alone,
+    # the same script must give the same bytes on both links.
+    script = [b"V 2.2 1.6 1.6 3.0", b"T %d" % (4 * ADC_PERIOD_TICKS), b"S 0",
+              b"V  2.2\t1.6 1.6 3.0\r", b"T 0003000", b"T 1000000000000", b"V 1 1 1 nan",
+              b"V 1_0 1 1 1", b"V 1 x 1 1", b"T +5", b"S -5", b"S 1 2", b"T\t20\r", b"",
+              b"V 2.1 1.5 1.7 3.0 ", b"T %d" % MAX_TICKS_PER_LINE, b"I",
+              b"T%s5" % (b" " * MAX_LINE_BYTES), b"V 1e0 1.6e0 .5 3.", b"T 2000",
+              b"S %d" % len(GGA + VTG), b"T 4000", b"S %d" % len(GGA + VTG)]
+    outputs = []
+    for batched in (True, False):
+        board = Board()
+        board.power_on()
+        uart0, io = FakeLink(GGA, VTG), FakeLink()
+        server = BoardServer(board, uart0, io, wait=no_waiting)
+        if batched:
+            assert server.handle_lines(script)
+        else:
+            assert all(server.handle_line(line) for line in script)
+        server.flush()
+        outputs.append((bytes(uart0.written), io.lines()))
+    (tx_batched, io_batched), (tx_alone, io_alone) = outputs
+    assert len(tx_batched) == 98 + len(b"C, 3723*\r\n") and tx_batched == tx_alone
+    assert len([line for line in io_batched if line.startswith("X ")]) == 8
+    assert io_batched == io_alone
+
+
 # ---- real time, on an injected clock ------------------------------------------------------
 class Clock:
     """Seconds that move only when the test (or the server's wait) says so."""
