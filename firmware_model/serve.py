@@ -232,7 +232,7 @@ class BoardServer:
                 return
         else:
             tx = None
-        out, tx_all = self._out, self._tx
+        out, uart0_out = self._out, self._tx
         for ev in events:
             kind = ev[0]
             if kind == "SPI":
@@ -244,8 +244,8 @@ class BoardServer:
             elif kind == "P5":
                 out.append(_P_LINES[ev[1]])
             elif kind == "TX0":
-                if tx is None:
-                    tx_all.append(ev[1])
+                if tx is None:     # not taken in the sweep above
+                    uart0_out.append(ev[1])
             else:
                 out.append(("E %s\n" % str(ev[1]).replace("\n", " ")).encode("ascii", "replace"))
 
@@ -327,11 +327,10 @@ class BoardServer:
                         continue
             elif n == 5 and fields[0] == b"V" and len(line) <= MAX_LINE_BYTES:
                 try:
-                    volts = (float(fields[1]), float(fields[2]), float(fields[3]), float(fields[4]))
-                except ValueError:
-                    volts = None
-                if (volts is not None and isfinite(volts[0]) and isfinite(volts[1])
-                        and isfinite(volts[2]) and isfinite(volts[3]) and b"_" not in line):
+                    volts = parse_voltages(fields)
+                except ProtocolError:
+                    pass           # handle_line answers it
+                else:
                     set_analog_inputs(*volts)
                     continue
             if not self.handle_line(line):
