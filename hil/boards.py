@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import ctypes
 import os
+import select
 import signal
 import subprocess
 import sys
@@ -268,6 +269,28 @@ def board_command(build_json: str, uart0_path: str, io_path: str) -> tuple[list,
     return [sys.executable, "-S", *args], env
 
 
+def _wait_exit(proc: subprocess.Popen, timeout_s: float) -> None:
+    """``proc.wait(timeout_s)``, woken the moment the process exits: Popen's own wait with
+    a timeout polls, sleeping up to 50 ms past a board that took 5 ms to quit.
+
+    Raises
+    ------
+    subprocess.TimeoutExpired
+        Still running after ``timeout_s`` (s).
+    """
+    try:
+        fd = os.pidfd_open(proc.pid)        # Linux 5.3 and later
+    except (AttributeError, OSError):
+        proc.wait(timeout=timeout_s)
+        return
+    try:
+        if not select.select([fd], [], [], timeout_s)[0]:
+            raise subprocess.TimeoutExpired(proc.args, timeout_s)
+    finally:
+        os.close(fd)
+    proc.wait()                             # exited: reaped at once
+
+
 class EmulatedBoard(BoardHandle):
     """``firmware-model serve`` as a child process on two fresh ptys, driven lock-step.
 
@@ -350,7 +373,7 @@ class EmulatedBoard(BoardHandle):
             if not kill and self.io is not None:
                 try:
                     self.io.write(iop.QUIT_LINE)
-                    self.proc.wait(timeout=2.0)
+                    _wait_exit(self.proc, 2.0)
                 except (LinkError, subprocess.TimeoutExpired):
                     pass
             if self.proc.poll() is None:

@@ -72,3 +72,17 @@ def test_the_board_runs_on_the_standard_library_alone():
                             env=env, capture_output=True, timeout=60)
     assert replay.returncode == 0 and replay.stderr == b""
     assert replay.stdout == (GOLDEN / "straight-north-20s.out").read_bytes()
+
+
+def test_the_exit_wait_reaps_a_process_that_quit_and_times_out_on_one_that_did_not():
+    done = subprocess.Popen([sys.executable, "-c", "raise SystemExit(7)"])
+    boards._wait_exit(done, 60.0)
+    assert done.returncode == 7                      # reaped, with its status
+    stuck = subprocess.Popen([sys.executable, "-c", "import sys; sys.stdin.read()"], stdin=subprocess.PIPE)
+    try:
+        with pytest.raises(subprocess.TimeoutExpired):
+            boards._wait_exit(stuck, 0.0)
+        assert stuck.poll() is None
+    finally:
+        stuck.kill()
+        stuck.wait()
