@@ -50,6 +50,25 @@ def kml_time(t: datetime.datetime) -> str:
     return text + (f".{t.microsecond // 1000:03d}" if t.microsecond else "") + "Z"
 
 
+class _KmlClock:
+    """:func:`kml_time` of a track's points, the date and time of day formatted once per
+    second (a track has ten points or more a second, strftime is most of the cost)."""
+
+    def __init__(self):
+        self._second: tuple | None = None
+        self._text = ""
+
+    def __call__(self, t: datetime.datetime) -> str:
+        if t.tzinfo is not None and t.tzinfo is not datetime.timezone.utc:
+            t = t.astimezone(datetime.timezone.utc)   # (a no-op for a time already in UTC)
+        second = (t.second, t.minute, t.hour, t.day, t.month, t.year)
+        if second != self._second:
+            self._second = second
+            self._text = t.strftime("%Y-%m-%dT%H:%M:%S")
+        ms = t.microsecond
+        return self._text + (f".{ms // 1000:03d}Z" if ms else "Z")
+
+
 def _check(lat: float, lon: float, where: str) -> None:
     if not (abs(lat) <= 90.0 and abs(lon) <= 180.0):
         raise ValueError(f"{where}: latitude {lat!r} / longitude {lon!r} outside the globe")
@@ -135,16 +154,20 @@ def write_kml(path: str | Path, *, name: str, tracks: Iterable[tuple[str, str, I
 def _write_track(out, track_name: str, points: Iterable[TrackPoint], scratch_dir: Path) -> None:
     """A gx:Track's ``<when>`` elements, then its ``<gx:coord>`` ("lon lat alt") ones."""
     isfinite = math.isfinite
+    when_text = _KmlClock()
     with tempfile.TemporaryFile("w+", encoding="utf-8", dir=scratch_dir) as coords:
         whens, lines, i = [], [], 0
         for p in points:
-            if not (isfinite(p.lat_deg) and isfinite(p.lon_deg)):
+            lat, lon, alt = p.lat_deg, p.lon_deg, p.alt_msl_m
+            if not (isfinite(lat) and isfinite(lon)):
                 continue
-            _check(p.lat_deg, p.lon_deg, f"{track_name} point {i}")
+            if not (abs(lat) <= 90.0 and abs(lon) <= 180.0):
+                _check(lat, lon, f"{track_name} point {i}")
             i += 1
-            alt = p.alt_msl_m if isfinite(p.alt_msl_m) else 0.0
-            whens.append(f"<when>{kml_time(p.when)}</when>")
-            lines.append(f"<gx:coord>{p.lon_deg:.9f} {p.lat_deg:.9f} {alt:.4f}</gx:coord>")
+            if not isfinite(alt):
+                alt = 0.0
+            whens.append(f"<when>{when_text(p.when)}</when>")
+            lines.append(f"<gx:coord>{lon:.9f} {lat:.9f} {alt:.4f}</gx:coord>")
             if len(whens) >= 1000:
                 out.write("".join(whens))
                 coords.write("".join(lines))
@@ -191,14 +214,28 @@ def _truth_points(states_csv: str | Path, start_utc: datetime.datetime) -> Itera
         return
     with fh:
         lines = (line for line in fh if line.endswith("\n"))     # a cut last line is left out
-        for row in csv.DictReader(lines):
-            try:
-                t, lat, lon = float(row["t_s"]), float(row["lat_deg"]), float(row["lon_deg"])
-                alt = float(row.get("alt_msl_m") or "nan")
-            except (KeyError, TypeError, ValueError):
+        # Read as csv.DictReader would (blank lines skipped, the last of repeated column
+        # names counts, a short row lacks its last columns), by column index.
+        rows = csv.reader(lines)
+        header = next(rows, None)
+        if header is None:
+            return
+        index = {name: i for i, name in enumerate(header)}
+        if not {"t_s", "lat_deg", "lon_deg"} <= index.keys():
+            return
+        i_t, i_lat, i_lon, i_alt = index["t_s"], index["lat_deg"], index["lon_deg"], index.get("alt_msl_m")
+        need = max(i_t, i_lat, i_lon) + 1
+        isfinite, timedelta = math.isfinite, datetime.timedelta
+        for row in rows:
+            if len(row) < need:
                 continue
-            if math.isfinite(t):
-                yield TrackPoint(start_utc + datetime.timedelta(milliseconds=round(t * 1000.0)), lat, lon, alt)
+            try:
+                t, lat, lon = float(row[i_t]), float(row[i_lat]), float(row[i_lon])
+                alt = float(row[i_alt] or "nan") if i_alt is not None and i_alt < len(row) else math.nan
+            except ValueError:
+                continue
+            if isfinite(t):
+                yield TrackPoint(start_utc + timedelta(milliseconds=round(t * 1000.0)), lat, lon, alt)
 
 
 def _grouped_waypoints(points: list[tuple[float, float]]) -> list[tuple[float, float, str]]:

@@ -169,3 +169,42 @@ def test_a_refused_point_leaves_no_file(tmp_path):
     with pytest.raises(ValueError, match="truth point 0"):
         write_kml(tmp_path / "x.kml", name="x", tracks=[("truth", "truth", bad)])
     assert list(tmp_path.iterdir()) == []
+
+
+def test_track_times_are_kml_time_of_each_point():
+    # The per-second memo of the track writer against kml_time itself, point by point:
+    # naive and aware times, another zone than UTC, seconds repeated, a day changed.
+    from hil.groundstation.kml import _KmlClock, kml_time
+    plus2 = datetime.timezone(datetime.timedelta(hours=2))
+    t0 = datetime.datetime(2009, 8, 1, 23, 59, 58, 900000)
+    times = [t0 + datetime.timedelta(milliseconds=ms) for ms in (0, 50, 100, 1100, 1100, 2100, 2101, 3000)]
+    times += [t.replace(tzinfo=UTC) for t in times] + [t.replace(tzinfo=plus2) for t in times]
+    clock = _KmlClock()
+    assert [clock(t) for t in times] == [kml_time(t) for t in times]
+
+
+def test_truth_rows_are_read_as_dictreader_reads_them(tmp_path):
+    # Blank lines, a short row, an unreadable value, an empty altitude, a column named
+    # twice (the last counts): the points are those of csv.DictReader's rows.
+    import csv
+    import math
+
+    from hil.groundstation.kml import truth_points
+    text = ("t_s,lat_deg,x,lon_deg,alt_msl_m,lat_deg\n0.0,1.0,9,2.0,3.0,4.0\n\n0.1,1.1,9,2.1\n"
+            "0.2,1.2,9,2.2,,4.2\n0.3,bad,9,2.3,3.3,4.3\n0.4,1.4,9\nnan,1,9,2,3,4\n0.5,1.5,9,2.5,3.5,4.5,extra\n")
+    (tmp_path / "states.csv").write_text(text)
+    start = datetime.datetime(2009, 8, 1, 18, 30, tzinfo=UTC)
+    expected = []
+    for row in csv.DictReader(text.splitlines(keepends=True)):
+        try:
+            t, lat, lon = float(row["t_s"]), float(row["lat_deg"]), float(row["lon_deg"])
+            alt = float(row.get("alt_msl_m") or "nan")
+        except (TypeError, ValueError):
+            continue
+        if math.isfinite(t):
+            expected.append((start + datetime.timedelta(milliseconds=round(t * 1000)), lat, lon, alt))
+    got = [(p.when, p.lat_deg, p.lon_deg, p.alt_msl_m) for p in truth_points(tmp_path / "states.csv", start)]
+    assert len(got) == 4 and str(got) == str(expected)      # str: nan == nan
+    assert [p[1] for p in got] == [4.0, 4.2, 4.3, 4.5]     # the last lat_deg column
+    (tmp_path / "states.csv").write_text("t_s,lon_deg,alt_msl_m\n0.0,2.0,3.0\n")
+    assert truth_points(tmp_path / "states.csv", start) == []
