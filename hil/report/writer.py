@@ -9,6 +9,7 @@ writes instead of thousands of small ones, and nothing kept once written.
 from __future__ import annotations
 
 import csv
+import itertools
 import json
 import math
 import os
@@ -111,6 +112,9 @@ def _log_text(line) -> bytes:
     if line.endswith(b"\n"):
         line = line.rstrip(b"\n")
     return line if line.isascii() else line.decode("ascii", "replace").encode("utf-8")
+
+
+_NEWLINES = itertools.repeat(b"\n")
 
 
 class _Discard:
@@ -229,7 +233,16 @@ class RunWriter:
         out = []
         for tick, direction, lines in pending:
             prefix = b"%d %s " % (tick, direction.encode())
-            out.append(prefix + (b"\n" + prefix).join(map(_log_text, lines)) + b"\n")
+            sep = b"\n" + prefix
+            # The usual case, lines of ASCII bytes, without a call per line: stripped in
+            # one map, the ASCII test done once on the joined text (the prefix is ASCII).
+            try:
+                body = sep.join(map(bytes.rstrip, lines, _NEWLINES))
+            except TypeError:     # a str or bytearray line
+                body = b"\x80"
+            if not body.isascii():
+                body = sep.join(map(_log_text, lines))
+            out.append(prefix + body + b"\n")
         self._io.write(b"".join(out))
 
     def nmea(self, sentence: str) -> None:

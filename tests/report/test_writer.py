@@ -40,13 +40,15 @@ def test_io_lines_keep_their_tick_and_order(tmp_path):
     w.io_tick = 5
     w.io_line(">", [b"T 3277\n", b"S 12\n"])
     w.io_line("<", "H firmware-model 1 lockstep")       # one line, as text
+    w.io_line(">", [bytearray(b"B 1\n"), "A 2\n", b"N 3\n\n"])   # mixed types, line ends stripped
     w.io_tick = 7
     w.io_line("<", [b"D 7f 00", b"E bad \xff byte"])
     w.flush()
     w.io_line(">", [b"Q\n"])
     w.close()
     assert (tmp_path / "io.log").read_text(encoding="utf-8").splitlines() == [
-        "5 > T 3277", "5 > S 12", "5 < H firmware-model 1 lockstep", "7 < D 7f 00",
+        "5 > T 3277", "5 > S 12", "5 < H firmware-model 1 lockstep", "5 > B 1", "5 > A 2", "5 > N 3",
+        "7 < D 7f 00",
         "7 < E bad \ufffd byte", "7 > Q"]
 
 
