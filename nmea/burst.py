@@ -207,7 +207,7 @@ class Renderer:
 
     def _course(self, spec: SentenceSpec, name: str, course_deg: float) -> float | int:
         """A course as the field's format shows it, wrapped into [0, 360)."""
-        code = dict((f.name, f.fmt) for f in spec.fields)[name]
+        code = spec.formats[name]
         if "." not in code:
             return course_integer_deg(course_deg)
         decimals = len(code.split(".")[1])

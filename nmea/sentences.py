@@ -79,6 +79,11 @@ class SentenceSpec:
         return frozenset(f.name for f in self.fields)
 
     @functools.cached_property
+    def formats(self) -> dict[str, str]:
+        """Field name -> format code."""
+        return {f.name: f.fmt for f in self.fields}
+
+    @functools.cached_property
     def layout(self) -> tuple[tuple[str, str, bool, str | None], ...]:
         """(name, format code, optional, constant text or None) of each field, in order."""
         return tuple((f.name, f.fmt, f.optional, f.fmt[1:] if f.fmt.startswith("=") else None)
@@ -295,25 +300,32 @@ def render(spec: SentenceSpec, values: Mapping[str, Any], *, talker: str = "GP")
     unknown = values.keys() - spec.field_names
     if unknown:
         raise NmeaError(f"{spec.type}: unknown field(s) {sorted(unknown)}")
-    if not spec.proprietary and not _TALKER_RE.fullmatch(talker):
-        raise NmeaError(f"talker must be two upper-case letters, got {talker!r}")
+    if not spec.proprietary and talker not in _TALKERS_SEEN:
+        if not _TALKER_RE.fullmatch(talker):
+            raise NmeaError(f"talker must be two upper-case letters, got {talker!r}")
+        _TALKERS_SEEN.add(talker)
     parts = [spec.type if spec.proprietary else talker + spec.type]
+    append, get, formatter = parts.append, values.get, _formatter
     for name, fmt, optional, constant in spec.layout:
         if constant is not None:
-            parts.append(constant)
+            append(constant)
             continue
-        value = values.get(name)
+        value = get(name)
         if value is None:
-            if name not in values and not optional:
-                raise NmeaError(f"{spec.type}: missing value for field {name!r}")
             if not optional:
-                parts.append("")
+                if name not in values:
+                    raise NmeaError(f"{spec.type}: missing value for field {name!r}")
+                append("")
             continue
         try:
-            parts.append(_formatter(fmt)(value))
+            append(formatter(fmt)(value))
         except NmeaError as exc:
             raise NmeaError(f"{spec.type} field {name!r}: {exc}") from None
     return frame(",".join(parts), max_chars=None)
+
+
+# Talkers found valid (a burst renders each of its few talkers thousands of times).
+_TALKERS_SEEN: set[str] = set()
 
 
 def _f(name: str, fmt: str, optional: bool = False) -> Field:
