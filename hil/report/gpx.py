@@ -87,20 +87,24 @@ class GpxTrack:
         """
         out: list[str] = []
         isfinite = math.isfinite
-        for t, lat, lon, alt in points:
-            i = self._seen
-            self._seen += 1
+        i = self._seen - 1
+        for i, (t, lat, lon, alt) in enumerate(points, self._seen):
             if not (isfinite(lat) and isfinite(lon)):
                 continue
             if not (-90.0 <= lat <= 90.0 and -180.0 <= lon <= 180.0):
+                self._seen, self.count = i + 1, self.count + len(out)
                 where = f"track point {i} ({t})"
                 _coord(lat, 90, "latitude", where), _coord(lon, 180, "longitude", where)
-            ele = f"<ele>{alt:.2f}</ele>" if isfinite(alt) else ""
-            if not self.count and not out:
-                out.append("<trkseg>")
-            out.append(f'<trkpt lat="{lat:.7f}" lon="{lon:.7f}">{ele}<time>{t}</time></trkpt>')
-            self.count += 1
+            if isfinite(alt):
+                out.append(f'<trkpt lat="{lat:.7f}" lon="{lon:.7f}"><ele>{alt:.2f}</ele><time>{t}</time></trkpt>')
+            else:
+                out.append(f'<trkpt lat="{lat:.7f}" lon="{lon:.7f}"><time>{t}</time></trkpt>')
+        self._seen = i + 1
         if out:
+            if not self.count:
+                out.insert(0, "<trkseg>")
+                self.count -= 1
+            self.count += len(out)
             self._fh.write("".join(out))
 
     def close(self) -> Path:
@@ -174,7 +178,11 @@ class UtcClock:
         if second != self._second:
             self._second = second
             self._text = (self.start + datetime.timedelta(seconds=second)).strftime("%Y-%m-%dT%H:%M:%S")
-        return self._text + (f".{frac_ms:03d}Z" if frac_ms else "Z")
+        return self._text + _MS_SUFFIX[frac_ms]
+
+
+#: The end of a time text after its whole seconds, by milliseconds: "Z", ".001Z" ...
+_MS_SUFFIX = ("Z",) + tuple(f".{ms:03d}Z" for ms in range(1, 1000))
 
 
 def utc_iso(start: datetime.datetime, t_s: float) -> str:
