@@ -13,6 +13,7 @@ content is unlikely (a flipped digit can pass the format checks).
 from __future__ import annotations
 
 import math
+import operator
 import re
 from dataclasses import dataclass, field
 from typing import Callable, Iterator, cast
@@ -158,6 +159,8 @@ FIELDS = (
     Field("pressure_code", 90, 5, _RIGHT_INT5, _uint16),
 )
 """The record layout as data; the parser is derived from it."""
+
+_CONVERTERS = tuple(f.convert for f in FIELDS)
 
 _FieldValues = tuple[int | None, float | None, int | None, float | None, float | None, float,
                      float | None, float | None, int, int, int, str | None, float, float, int]
@@ -396,7 +399,7 @@ class TelemetryDecoder:
         if m is None:
             return None
         try:
-            vals = cast(_FieldValues, tuple([f.convert(g) for f, g in zip(FIELDS, m.groups())]))
+            vals = cast(_FieldValues, tuple(map(operator.call, _CONVERTERS, m.groups())))
         except ValueError:
             return None
         (lat_d, lat_m, lon_d, lon_m, alt, airspeed, course, gs,

@@ -31,7 +31,7 @@ def _check_body(body: str) -> None:
     if not isinstance(body, str):
         raise NmeaError(f"sentence body must be str, got {type(body).__name__}")
     # printable ASCII is exactly isascii() and isprintable(): a cheap first test.
-    if body.isascii() and body.isprintable() and not any(c in body for c in "$*!"):
+    if body.isascii() and body.isprintable() and "$" not in body and "*" not in body and "!" not in body:
         return
     if bad := _BAD_BODY_CHAR.search(body):
         raise NmeaError(
