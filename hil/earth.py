@@ -190,6 +190,7 @@ class LocalFrame:
     h0_m: float = 0.0
     _rotation: np.ndarray = field(init=False, repr=False, compare=False)
     _origin_ecef: np.ndarray = field(init=False, repr=False, compare=False)
+    _origin_xyz: tuple = field(init=False, repr=False, compare=False)   # the same, as floats
 
     def __post_init__(self):
         for name, value, limit in (("lat0_deg", self.lat0_deg, 90.0), ("lon0_deg", self.lon0_deg, 180.0)):
@@ -200,6 +201,7 @@ class LocalFrame:
         lat0, lon0 = math.radians(self.lat0_deg), math.radians(self.lon0_deg)
         object.__setattr__(self, "_rotation", _enu_rotation(lat0, lon0))
         object.__setattr__(self, "_origin_ecef", np.array(geodetic_to_ecef(lat0, lon0, self.h0_m)))
+        object.__setattr__(self, "_origin_xyz", tuple(self._origin_ecef.tolist()))
 
     # exact tangent plane ------------------------------------------------
 
@@ -215,7 +217,7 @@ class LocalFrame:
         multiply-adds plain Python arithmetic would not reproduce)."""
         enu = np.array([[float(e_m)], [float(n_m)], [-float(d_m)]])
         dx, dy, dz = np.dot(self._rotation.T, enu)[:, 0].tolist()
-        x0, y0, z0 = self._origin_ecef.tolist()
+        x0, y0, z0 = self._origin_xyz
         return x0 + dx, y0 + dy, z0 + dz
 
     def _ecef_to_ned(self, x, y, z):
@@ -268,8 +270,8 @@ class LocalFrame:
             v = np.empty((3, n_m.size))
             v[0], v[1], v[2] = e_m, n_m, -0.0
             xyz = np.dot(self._rotation.T, v)
-            o = self._origin_ecef
-            lat, lon, _ = _bowring(o[0] + xyz[0], o[1] + xyz[1], o[2] + xyz[2], np, height=False)
+            xyz += self._origin_ecef[:, None]     # one add for the three rows
+            lat, lon, _ = _bowring(xyz[0], xyz[1], xyz[2], np, height=False)
             return np.degrees(lat), np.degrees(lon), self.h0_m - d_m
         lat, lon, _ = ecef_to_geodetic(*self._ned_to_ecef(n_m, e_m, 0.0))
         h = self.h0_m - np.asarray(d_m, float)
