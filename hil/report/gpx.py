@@ -92,6 +92,7 @@ class GpxTrack:
             if not (isfinite(lat) and isfinite(lon)):
                 continue
             if not (-90.0 <= lat <= 90.0 and -180.0 <= lon <= 180.0):
+                # the counts as they were when each point counted itself
                 self._seen, self.count = i + 1, self.count + len(out)
                 where = f"track point {i} ({t})"
                 _coord(lat, 90, "latitude", where), _coord(lon, 180, "longitude", where)
@@ -102,8 +103,7 @@ class GpxTrack:
         self._seen = i + 1
         if out:
             if not self.count:
-                out.insert(0, "<trkseg>")
-                self.count -= 1
+                self._fh.write("<trkseg>")
             self.count += len(out)
             self._fh.write("".join(out))
 

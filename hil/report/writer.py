@@ -238,9 +238,10 @@ class RunWriter:
             # one map, the ASCII test done once on the joined text (the prefix is ASCII).
             try:
                 body = sep.join(map(bytes.rstrip, lines, _NEWLINES))
+                ascii_bytes = body.isascii()
             except TypeError:     # a str or bytearray line
-                body = b"\x80"
-            if not body.isascii():
+                ascii_bytes = False
+            if not ascii_bytes:
                 body = sep.join(map(_log_text, lines))
             out.append(prefix + body + b"\n")
         self._io.write(b"".join(out))
