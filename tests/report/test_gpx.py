@@ -131,6 +131,17 @@ def test_streamed_track_is_what_elementtree_writes(tmp_path, n_points, name):
         track.add(points[i:i + 4])
     track.close()
     assert (tmp_path / "t.gpx").read_bytes() == elementtree_gpx(points, waypoints, name)
+    assert track.count == sum(math.isfinite(lat) and math.isfinite(lon) for _, lat, lon, _ in points)
+
+
+def test_a_refused_track_point_is_named_by_its_place_in_the_whole_track(tmp_path):
+    track = GpxTrack(tmp_path / "t.gpx")
+    track.add([("a", math.nan, 0.0, 0.0), ("b", 1.0, 2.0, 3.0)])       # the first point is skipped
+    track.add(iter([("c", 1.0, 2.0, 3.0)]))
+    with pytest.raises(ValueError, match=r"track point 4 \(e\): latitude 91.0"):
+        track.add([("d", 1.0, 2.0, math.nan), ("e", 91.0, 2.0, 3.0)])
+    track.abort()
+    assert track.count == 3 and list(tmp_path.iterdir()) == []
 
 
 def test_utc_clock_is_utc_iso():
