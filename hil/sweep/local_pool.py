@@ -121,14 +121,15 @@ class LocalPool(Executor):
             if warming:
                 watch[warmed_r] = None
             for ready in multiprocessing.connection.wait(list(watch)):
-                slot = watch[ready]
-                if slot is None:        # the parent is warm: fork the other workers
+                watched = watch[ready]
+                if watched is None:     # the parent is warm: fork the other workers
                     loader.join()
                     warmed_r.close()
                     warming = False
                     while len(self._slots) < n_slots:
                         self._slots.append(_Slot(self._ctx))
                     continue
+                slot = watched
                 if slot.task is None:
                     continue            # its pipe and its sentinel both fired
                 task = slot.task
