@@ -249,6 +249,34 @@ def plot(run_dir):
 def entry() -> None:
     """The ``hil`` console script: :func:`main` with every ending turned into an exit code
     and one line (an interrupt at any moment included, even during start-up)."""
+    try:
+        _entry()
+    except SystemExit as exc:
+        _leave(exc.code)
+    _leave(0)
+
+
+def _leave(code) -> None:
+    """``sys.exit(code)``; but a process that has loaded numba (a long run, a sweep) would
+    spend some 0.13 s tearing down its interpreter (LLVM's objects), so once the exit
+    handlers have run and the standard streams are flushed it leaves at once. Every
+    output file is closed by then: the commands close what they write."""
+    if "numba" not in sys.modules:
+        sys.exit(code)
+    if isinstance(code, str):
+        print(code, file=sys.stderr)
+        code = 1
+    import atexit
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(0 if code is None else code)
+
+
+def _entry() -> None:
     signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         main(standalone_mode=False)

@@ -161,3 +161,15 @@ def test_junit_xml_into_an_unusable_place_exits_2_before_flying(tmp_path):
                               "--junit-xml", tmp_path / "f" / "junit.xml"), 2)
     assert line.startswith(f"hil: --junit-xml {tmp_path}/f/junit.xml: cannot create {tmp_path}/f: ")
     assert not (tmp_path / "r").exists()
+
+
+@pytest.mark.parametrize("code, status, err", [(3, 3, ""), ("hil: a message", 1, "hil: a message")])
+def test_a_process_with_numba_loaded_leaves_with_its_code_and_every_byte_out(code, status, err):
+    # The quick exit skips the interpreter's teardown, never the buffered output.
+    pytest.importorskip("numba")
+    script = ("import sys, numba; from hil.cli import _leave; "
+              f"sys.stdout.write('x' * 100000); _leave({code!r})")
+    got = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert got.returncode == status
+    assert got.stdout == "x" * 100000
+    assert got.stderr.strip() == err
