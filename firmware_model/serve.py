@@ -206,9 +206,10 @@ class BoardServer:
         that moves their clock instead of sleeping).
     """
 
-    def __init__(self, board, uart0, io, radio=None, clock=None, wait=_wait_readable):
+    def __init__(self, board, uart0, io, radio=None, clock=None, wait=_wait_readable, new_board=None):
         self.board, self.uart0, self.io, self.radio = board, uart0, io, radio
         self.clock, self.wait = clock, wait
+        self.new_board = new_board  # () -> a board as the process started it, for N
         self.realtime = clock is not None
         self.rx_total = 0          # uart0 bytes handed to the firmware so far
         self._rx_pending = b""     # uart0 bytes received but not yet released by a barrier
@@ -374,11 +375,14 @@ class BoardServer:
                 total = parse_count(fields, "byte count", _S_FORM)
                 if not self.realtime and not self._barrier(total):
                     return False
-            elif kind in (b"R", b"I", b"Q"):
+            elif kind in (b"R", b"I", b"Q", b"N"):
                 if len(fields) > 1:
                     raise ProtocolError(f"{kind.decode()} takes no arguments")
                 if kind == b"Q":
                     return False
+                if kind == b"N":
+                    self._renew()
+                    return True
                 self._route()
                 if kind == b"R":
                     self.board.power_on()
@@ -386,10 +390,24 @@ class BoardServer:
                         self._t0_s = self.clock()
                 self.hello()
             else:
-                raise ProtocolError(f"unknown message {_quote(kind)}; expected V, G, T, S, R, I or Q")
+                raise ProtocolError(f"unknown message {_quote(kind)}; expected V, G, T, S, R, I, N or Q")
         except ProtocolError as exc:
             self._answer(("X %s: %s\n" % (_quote(line.rstrip(b"\r")), exc)).encode("ascii", "replace"))
         return True
+
+    def _renew(self) -> None:
+        """``N``: this process becomes the board it was when it started (a new board for
+        another run, without a new process): what the old one did goes out, uart0 bytes
+        it never took are dropped, the counts start again and a new hello follows."""
+        if self.realtime or self.new_board is None:
+            raise ProtocolError("N needs a lock-step board started by firmware-model serve")
+        self.flush()
+        while self.uart0.read():
+            pass
+        self.board = self.new_board()
+        self.rx_total = 0
+        self._rx_pending = b""
+        self.hello()
 
     def _release_rx(self, total: int) -> bool:
         """Feed the firmware uart0 bytes until ``total`` have been consumed; False to stop.
@@ -555,9 +573,13 @@ def run(args) -> int:
     from firmware_model.board import Board
 
     build = _build_from_json(args.build_json)
+
+    def new_board() -> Board:
+        fresh = Board(build=build)
+        fresh.set_analog_inputs(*args.analog_v)
+        return fresh
     try:
-        board = Board(build=build)
-        board.set_analog_inputs(*args.analog_v)
+        board = new_board()
     except ValueError as exc:
         raise SystemExit(f"firmware-model serve: {exc}")
 
@@ -594,8 +616,13 @@ def run(args) -> int:
     if args.radio:
         radio = _open_path(args.radio, "radio", True)
     board.power_on()
+
+    def powered_board() -> Board:
+        fresh = new_board()
+        fresh.power_on()
+        return fresh
     server = BoardServer(board, uart0, io, radio=radio,
-                         clock=time.monotonic if args.realtime else None)
+                         clock=time.monotonic if args.realtime else None, new_board=powered_board)
     try:
         if keep:
             # Wait for the host's first io line, then let go of our slave copies so that

@@ -346,6 +346,14 @@ class EmulatedBoard(BoardHandle):
             if isinstance(link, PtyLink):
                 link.release_slave()
 
+    def renew(self) -> None:
+        """Make this process a new board for another run (``N``); its hello is waited for
+        by :meth:`become_ready`, as a freshly started board's is. Only after a run that
+        ended cleanly: everything the board said has been taken."""
+        assert self.io is not None      # an emulated board always has its io link
+        self.io.write(iop.NEW_BOARD_LINE)
+        BoardHandle.__init__(self, self.uart0, self.io, self.timeout_s)
+
     def _wait_io(self, timeout_s: float) -> list:
         self.check_alive()
         return super()._wait_io(timeout_s)

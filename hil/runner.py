@@ -97,7 +97,9 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
         break things mid-run).
     boards : callable or None
         ``boards(cfg, run_dir, io_log)`` gives the run its board in place of
-        :func:`start_board` (a sweep worker's spare boards, started ahead).
+        :func:`start_board` (a sweep worker's spare boards, started ahead). If it has a
+        ``release(board)`` method, a run that ended cleanly hands its board back through
+        it; True means the provider keeps it (to renew it for its next run).
 
     Returns
     -------
@@ -183,7 +185,10 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
         writer.close()
         if plotter is not None:
             plotter.draw(run_dir)       # drawn while the board shuts down and the KML is written
-        if not error_seen and isinstance(board, EmulatedBoard) and board.io is not None:
+        release = getattr(boards, "release", None)
+        if not error_seen and release is not None and release(board):
+            board = None        # kept by the provider for its next run (hil/sweep/spare.py)
+        elif not error_seen and isinstance(board, EmulatedBoard) and board.io is not None:
             try:
                 board.io.write(iop.QUIT_LINE)       # it exits while the KML is written
             except LinkError:
@@ -191,8 +196,9 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
         if cfg.output.logs:
             from hil.groundstation.kml import write_run_kml   # track.kml: docs/ground-station.md
             write_run_kml(run_dir)
-        board.close(kill=error_seen)
-        board = None
+        if board is not None:
+            board.close(kill=error_seen)
+            board = None
         plots = _plots(plotter, run_dir) if cfg.output.plots else []
         writer.write_summary(summary)    # complete: the plots and the KML are there
         if cfg.output.logs:

@@ -38,6 +38,8 @@ def sync_line(uart0_bytes_total: int) -> bytes:
 RESET_LINE = b"R\n"
 QUIT_LINE = b"Q\n"
 IDENTIFY_LINE = b"I\n"
+#: ``N``: the emulator becomes a new board for another run (docs/io-protocol.md).
+NEW_BOARD_LINE = b"N\n"
 
 
 @dataclass(frozen=True)

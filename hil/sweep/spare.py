@@ -6,6 +6,11 @@ started right after a run takes its board, with the same build; the next run wit
 build takes it, sets its io log and its stderr file (renamed into the run directory,
 the process keeps writing to it) and waits for its hello as any run would. A run with
 another build, or a spare that died, gets a board started there and then.
+
+Runs nobody keeps (``--keep none``) go one step further: a run that ended cleanly gives
+its board back, and the process is renewed (io ``N``: it becomes the board it was when
+it started, tested byte for byte against fresh boards) for the next run with the same
+build, so that no process is started per run at all.
 """
 from __future__ import annotations
 
@@ -14,6 +19,7 @@ import os
 from pathlib import Path
 
 from hil.boards import EmulatedBoard
+from hil.link import LinkError
 from hil.compose import firmware_build_json
 
 
@@ -25,10 +31,17 @@ class SpareBoards:
     scratch_dir : Path
         Where a spare's stderr file waits for its run (on the run directories' file
         system, so that it can be renamed into one).
+    reuse : bool
+        Runs whose directories nobody keeps (``--keep none``): a run that ended cleanly
+        gives its board back (:meth:`release`), which is renewed (``N``: the process
+        becomes the board it was when it started) for the next run instead of starting
+        a process. Its stderr file then spans several runs, which is why only runs that
+        are not kept share a process.
     """
 
-    def __init__(self, scratch_dir: Path):
+    def __init__(self, scratch_dir: Path, reuse: bool = False):
         self.scratch_dir = Path(scratch_dir)
+        self.reuse = reuse
         self._spare: EmulatedBoard | None = None
         self._names = (f".spare-{os.getpid()}-{i}.log" for i in itertools.count())
 
@@ -54,8 +67,26 @@ class SpareBoards:
             else:
                 board.stderr_path, board.io_log, board.timeout_s = stderr, io_log, cfg.board.board_timeout_s
                 board.become_ready()
-        self._spare = self._start(build)
+        if not self.reuse:
+            self._spare = self._start(build)    # the next run's, booting while this one flies
         return board
+
+    def release(self, board) -> bool:
+        """A clean run's board, given back: True if it is kept (renewed) for the next run."""
+        if not self.reuse or self._spare is not None or not isinstance(board, EmulatedBoard) \
+                or board.exit_status() is not None:
+            return False
+        scratch = self.scratch_dir / next(self._names)
+        try:
+            if board.stderr_path is not None:
+                os.replace(board.stderr_path, scratch)   # out of the run directory, as a spare's
+            board.stderr_path = scratch
+            board.renew()
+        except (OSError, LinkError):
+            return False            # the run closes it as it would have
+        board.io_log = None
+        self._spare = board
+        return True
 
     def _start(self, build: str) -> EmulatedBoard | None:
         self.scratch_dir.mkdir(parents=True, exist_ok=True)

@@ -71,11 +71,13 @@ def run_task(task: dict, warm: bool = True) -> dict:
         jit.kernel_for(None)
     global _SPARES
     runs_dir = Path(task["run_dir"]).parent
-    if _SPARES is None or _SPARES.scratch_dir != runs_dir:
+    # Runs nobody keeps share board processes, renewed between runs (hil/sweep/spare.py).
+    reuse = task.get("keep", "failed") == "none"
+    if _SPARES is None or _SPARES.scratch_dir != runs_dir or _SPARES.reuse != reuse:
         # A worker of a long-lived cluster may fly several sweeps: spares are per sweep.
         if _SPARES is not None:
             _SPARES.close()
-        _SPARES = SpareBoards(runs_dir)
+        _SPARES = SpareBoards(runs_dir, reuse=reuse)
 
     t0 = time.monotonic()
     run_dir = Path(task["run_dir"])

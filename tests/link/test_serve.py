@@ -73,6 +73,32 @@ def test_hello_identify_and_a_whole_fix(served):
     assert len(record) == 98 and record[33:39] == b"12.345"
 
 
+def test_n_makes_the_process_the_board_it_was_at_its_start(served):
+    # The same calibration and fix before and after N give the same bytes on both links:
+    # the clock and the barriers' byte count start again from 0, a byte the old board
+    # never took is dropped, and a new hello comes first.
+    _, uart0, io = served
+    io.write(iop.ticks_line(0))      # the board speaks once the host has
+    read_lines_until(io, "H ", buf := iop.LineBuffer())
+
+    def calibration_and_fix():
+        io.write(iop.voltages_line(2.2, 1.6, 1.6, 3.0) + iop.ticks_line(4 * 3278) + iop.sync_line(0))
+        lines = read_lines_until(io, "S 0 ", buf)
+        uart0.write(GGA + VTG)
+        io.write(iop.sync_line(len(GGA + VTG)))
+        lines += read_lines_until(io, "S %d " % len(GGA + VTG), buf)
+        tx = b""
+        while len(tx) < len(b"C, 3723*\r\n") + 98:
+            tx += uart0.read(timeout_s=10.0)
+        return lines, tx
+    first = calibration_and_fix()
+    uart0.write(b"$GP")                     # on the wire, never released by a barrier
+    io.write(b"N 1\n" + iop.NEW_BOARD_LINE)
+    lines = read_lines_until(io, "H ", buf)
+    assert lines[0].startswith("X 'N 1': N takes no arguments") and lines[-1] == "H firmware-model 1 lockstep"
+    assert calibration_and_fix() == first
+
+
 def test_a_bad_line_is_answered_with_x_and_the_board_goes_on(served):
     _, _, io = served
     io.write(b"V 1 2\nT -4\nZ\n" + iop.sync_line(0))
@@ -81,7 +107,7 @@ def test_a_bad_line_is_answered_with_x_and_the_board_goes_on(served):
     assert errors == ["X 'V 1 2': V needs 4 voltages, got 2; expected V a0 a1 a2 a3: four finite voltages in V",
                       "X 'T -4': tick count '-4' is not a whole number; expected T n: n ACLK ticks, "
                       f"a whole number 0..{MAX_TICKS_PER_LINE} (one hour)",
-                      "X 'Z': unknown message 'Z'; expected V, G, T, S, R, I or Q"]
+                      "X 'Z': unknown message 'Z'; expected V, G, T, S, R, I, N or Q"]
 
 
 def test_digital_inputs_are_taken_on_p1_and_p2_only(served):
@@ -234,7 +260,7 @@ def test_t_at_the_maximum_is_one_hour_of_board_time():
     (b"G 2.0 on", "level 'on' is not 0 or 1"),
     (b"G 4.1 1", "port: expected 1 or 2 (P1, P2 take digital inputs), got 4"),
     (b"G 2.9 0", "bit: expected 0..7, got 9"),
-    (b"Z 1", "unknown message 'Z'; expected V, G, T, S, R, I or Q"),
+    (b"Z 1", "unknown message 'Z'; expected V, G, T, S, R, I, N or Q"),
     (b"\xff\x01", "unknown message '\\xff\\x01'"),
 ])
 def test_x_says_what_is_wrong_in_the_protocols_words(line, reason):

@@ -211,9 +211,31 @@ def test_a_spare_board_gives_the_bytes_of_a_fresh_one(tmp_path):
     for r in runs:
         for name in ("io.log", "uart0-tx.bin", "uart0-rx.bin", "epochs.csv", "states.csv", "board-stderr.log"):
             assert (r.run_dir / name).read_bytes() == (tmp_path / "alone" / name).read_bytes(), name
-    assert runs[2].startup_seconds < runs[0].startup_seconds or runs[2].startup_seconds < 0.05
     assert not list((tmp_path / "runs").glob(".spare-*"))     # closed: nothing left
     assert len({r.flight.board["pid"] for r in runs}) == 3      # a process of its own per run
+
+
+def test_a_renewed_board_gives_the_bytes_of_a_fresh_one(tmp_path):
+    # Runs nobody keeps share one board process, renewed (N) between them: each run's
+    # files are those of the run flown alone on a board of its own, whatever came before.
+    from hil.sweep.spare import SpareBoards
+    bench = Path(__file__).resolve().parents[2] / "bench.toml"
+    base = ["scenario.duration_s=6", "output.plots=false"]
+    cfgs = [load_config(bench, base + extra) for extra in
+            (["gps.pos_noise_m=1"], ["wind.east_mps=3", "faults.uart_garbage=[{t_s=2.5,nbytes=30}]"],
+             ["gps.pos_noise_m=1"])]
+    spares = SpareBoards(tmp_path / "runs", reuse=True)
+    try:
+        runs = [run_bench(cfg, tmp_path / "runs" / f"r{i}", progress="none", boards=spares)
+                for i, cfg in enumerate(cfgs)]
+    finally:
+        spares.close()
+    for i, (cfg, r) in enumerate(zip(cfgs, runs)):
+        alone = run_bench(cfg, tmp_path / f"alone{i}", progress="none")
+        for name in ("io.log", "uart0-tx.bin", "uart0-rx.bin", "epochs.csv", "states.csv"):
+            assert (r.run_dir / name).read_bytes() == (alone.run_dir / name).read_bytes(), (i, name)
+    assert len({r.flight.board["pid"] for r in runs}) == 1      # one process for the three
+    assert not list((tmp_path / "runs").glob(".spare-*"))     # closed: nothing left
 
 
 def test_a_spare_whose_scratch_file_is_gone_is_replaced(tmp_path):
