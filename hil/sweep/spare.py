@@ -1,7 +1,7 @@
 """A sweep worker's spare board: the next run's board process started while this run flies.
 
-Every run of a sweep still gets a board process of its own, freshly started (so its bytes
-are those of ``hil run``); only the start moves off the critical path. The spare is
+A run whose directory may be kept gets a board process of its own, freshly started (so
+its bytes are those of ``hil run``); only the start moves off the critical path. The spare is
 started right after a run takes its board, with the same build; the next run with that
 build takes it, sets its io log and its stderr file (renamed into the run directory,
 the process keeps writing to it) and waits for its hello as any run would. A run with
