@@ -48,6 +48,9 @@ def main() -> int:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--duration", type=float, default=130.0)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--keep", choices=("none", "failed", "all"), default="none",
+                    help="the sweep's --keep (none: runs write only their record and share "
+                         "renewed board processes; failed, the command's default: full runs)")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -60,7 +63,7 @@ def main() -> int:
         for rep in range(args.repeat):
             out = tmp / f"sweep{rep}"
             sweep_s.append(timed(HIL + ["sweep", str(sweep_file), "--out", str(out), "--workers",
-                                        str(args.workers), "--keep", "none", "--no-plots"]))
+                                        str(args.workers), "--keep", args.keep, "--no-plots"]))
             with open(out / "results.csv", newline="") as fh:
                 for row in csv.DictReader(fh):
                     loop = float(row["wall_seconds"])
@@ -71,7 +74,8 @@ def main() -> int:
                                   *[a for o in run.overrides for a in ("--set", o)]])
             seq_s.append(t)
         ratio = [s / w for s, w in zip(seq_s, sweep_s)]
-        print(f"{len(runs)} runs of {args.duration:g} s, {args.workers} workers, {args.repeat} repeats")
+        print(f"{len(runs)} runs of {args.duration:g} s, {args.workers} workers, --keep {args.keep}, "
+              f"{args.repeat} repeats")
         print(f"  hil sweep          best {min(sweep_s):7.2f} s  median {statistics.median(sweep_s):7.2f} s")
         print(f"  {len(runs)} x hil run      best {min(seq_s):7.2f} s  median {statistics.median(seq_s):7.2f} s")
         print(f"  ratio              best {max(ratio):7.2f} x  median {statistics.median(ratio):7.2f} x   (target >= 4)")

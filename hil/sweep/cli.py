@@ -41,7 +41,8 @@ def _on_sigterm(signum, frame):
               default="auto", show_default=True, help="lines: one 'run N/M ...' line per finished run.")
 @click.option("--map-figure", default="cross_track_rms_m", show_default=True,
               help="summary figure coloured in the pass/fail map.")
-@click.option("--no-plots", is_flag=True, help="Skip the sweep's plots.")
+@click.option("--no-plots", is_flag=True, help="No PNGs: neither the sweep's plots nor those of kept failed "
+              "runs (hil plot RUN_DIR draws a kept run's later).")
 @click.option("--json", "as_json", is_flag=True, help="Print sweep.json on stdout.")
 def sweep(sweep_file, workers, scheduler, out, resume, keep, progress_mode, map_figure, no_plots, as_json):
     """Fly every run of SWEEP_FILE (docs/sweeps.md) and tabulate the results."""

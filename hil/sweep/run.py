@@ -55,7 +55,8 @@ def prepare(sweep_file: str | Path) -> tuple[SweepSpec, list[RunSpec]]:
 
 def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: str = "failed",
               resume: bool = False, on_record: Callable[[dict, int, int], None] | None = None,
-              plots: bool = True, map_figure: str = "cross_track_rms_m", clock=time) -> SweepResult:
+              plots: bool = True, map_figure: str = "cross_track_rms_m", clock=time,
+              run_plots: bool | None = None) -> SweepResult:
     """Fly the runs not yet in ``out/results.csv`` and write the sweep's outputs.
 
     Parameters
@@ -71,6 +72,10 @@ def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: s
         ``out`` that already has results is refused.
     on_record : callable(record, done, total) or None
         Progress: called after each run lands.
+    plots : bool
+        Draw the sweep's plots.
+    run_plots : bool or None
+        Draw the plots of each kept failed run (None: as ``plots``).
     """
     from hil.config import load_config
     out = Path(out)
@@ -92,7 +97,7 @@ def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: s
     by_index = {r.index: r for r in runs}
     tasks = [{"index": r.index, "run_id": r.run_id, "base": str(spec.base.resolve()),
               "overrides": list(r.overrides), "run_dir": str((out / "runs" / f"{r.index:05d}-{r.run_id}").resolve()),
-              "keep": keep} for r in todo]
+              "keep": keep, "plot_failed": plots if run_plots is None else run_plots} for r in todo]
     t0 = clock.monotonic()
     interrupted = False
     try:

@@ -59,7 +59,7 @@ def test_keep_failed_removes_the_directories_of_passed_runs(write_sweep, tmp_pat
         values = [130.0, 12.0]
     """))
     out = tmp_path / "out"
-    result = run_sweep(spec, runs, out, LocalPool(2), keep="failed", plots=False)
+    result = run_sweep(spec, runs, out, LocalPool(2), keep="failed", plots=False, run_plots=True)
     by_index = {int(r["index"]): r for r in rows(out)}
     assert by_index[0]["passed"] == "1" and by_index[1]["passed"] == "0"
     kept = [p.name for p in (out / "runs").iterdir()]
@@ -81,6 +81,10 @@ def test_keep_none_runs_write_only_their_record_and_give_the_same_rows(write_swe
     def by_index(out):
         return {r["index"]: {k: v for k, v in r.items() if k not in wall} for r in rows(out)}
     assert by_index(tmp_path / "none") == by_index(tmp_path / "all")
+    # plots=False: no PNG anywhere, not even for the kept failed runs (6 s cannot pass).
+    assert any(r["passed"] == "0" for r in rows(tmp_path / "all"))
+    assert not list((tmp_path / "all").rglob("*.png"))
+
     def tracks(out):     # in the order the runs finished
         return sorted((out / "tracks.jsonl").read_text().splitlines())
     assert tracks(tmp_path / "none") == tracks(tmp_path / "all")
