@@ -163,13 +163,18 @@ class LocalPool(Executor):
                     pending.appendleft(dict(task, attempt=task["attempt"] + 1))
                 else:
                     yield lost_record(task, f"its worker died twice (last: {how})")
+        if warming:
+            warmed_r.close()    # all flown before the parent was warm
 
     def _warm_parent(self, done) -> None:
         try:
             warm_up()
         finally:
             self._parent_warm = True
-            done.send(True)
+            try:
+                done.send(True)
+            except OSError:
+                pass            # the sweep ended first: nobody waits for it
             done.close()
 
     def close(self) -> None:
