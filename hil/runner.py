@@ -2,8 +2,9 @@
 
 Kept apart from the CLI so tests and other tools can run the bench in-process. The
 run's start is arranged so that its slow parts overlap: the plot worker (matplotlib)
-and the compiled kernel (numba) load while the board process starts, and the board
-shuts down while the plots are drawn.
+starts first, the board process boots while the bench's own modules and, for a long
+flight, the compiled kernel (numba) load, and the board shuts down while the plots are
+drawn.
 """
 from __future__ import annotations
 
