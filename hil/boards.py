@@ -349,8 +349,19 @@ class EmulatedBoard(BoardHandle):
     def renew(self) -> None:
         """Make this process a new board for another run (``N``); its hello is waited for
         by :meth:`become_ready`, as a freshly started board's is. Only after a run that
-        ended cleanly: everything the board said has been taken."""
+        ended cleanly. The acks of barriers the run did not wait for (barriers with no
+        uart0 bytes between them share a count) are taken first, unlogged: they are the
+        old board's, and must not reach the next run.
+
+        Raises
+        ------
+        BoardFailure, LinkError
+            The board did not answer or its links are gone.
+        """
         assert self.io is not None      # an emulated board always has its io link
+        self.io_log = None
+        if self._barriers_sent > self._acks_taken:
+            self.collect(until_sync=0, last_barrier=True)
         self.io.write(iop.NEW_BOARD_LINE)
         BoardHandle.__init__(self, self.uart0, self.io, self.timeout_s)
 

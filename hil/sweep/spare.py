@@ -18,7 +18,7 @@ import itertools
 import os
 from pathlib import Path
 
-from hil.boards import EmulatedBoard
+from hil.boards import BoardFailure, EmulatedBoard
 from hil.link import LinkError
 from hil.compose import firmware_build_json
 
@@ -82,9 +82,8 @@ class SpareBoards:
                 os.replace(board.stderr_path, scratch)   # out of the run directory, as a spare's
             board.stderr_path = scratch
             board.renew()
-        except (OSError, LinkError):
+        except (OSError, LinkError, BoardFailure):
             return False            # the run closes it as it would have
-        board.io_log = None
         self._spare = board
         return True
 

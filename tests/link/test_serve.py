@@ -14,6 +14,7 @@ from firmware_model.board import Board
 from firmware_model.build import FirmwareBuild
 from firmware_model.serve import MAX_LINE_BYTES, MAX_TICKS_PER_LINE, BoardServer, _Fd
 from hil.link import SerialLink
+from nmea.checksum import frame
 from hil.link import io_protocol as iop
 
 GGA = b"$GPGGA,183000,3333.8820,N,10152.6800,W,1,08,1.0,990.0,M,-22.0,M,,*75\r\n"
@@ -92,7 +93,10 @@ def test_n_makes_the_process_the_board_it_was_at_its_start(served):
             tx += uart0.read(timeout_s=10.0)
         return lines, tx
     first = calibration_and_fix()
-    uart0.write(b"$GP")                     # on the wire, never released by a barrier
+    # On the wire, never released by a barrier: a whole fix 500 m further north, which
+    # the new board would fly to if it took it.
+    north = frame("GPGGA,183000,3334.1520,N,10152.6800,W,1,08,1.0,990.0,M,-22.0,M,,").encode()
+    uart0.write(north + VTG)
     io.write(b"N 1\n" + iop.NEW_BOARD_LINE)
     lines = read_lines_until(io, "H ", buf)
     assert lines[0].startswith("X 'N 1': N takes no arguments") and lines[-1] == "H firmware-model 1 lockstep"

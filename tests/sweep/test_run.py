@@ -225,9 +225,11 @@ def test_a_renewed_board_gives_the_bytes_of_a_fresh_one(tmp_path):
     from hil.sweep.spare import SpareBoards
     bench = Path(__file__).resolve().parents[2] / "bench.toml"
     base = ["scenario.duration_s=6", "output.plots=false"]
+    # The first run ends 50 ms into a fix's burst: bytes written ahead, never released,
+    # which the renewed board must not take into the next run.
     cfgs = [load_config(bench, base + extra) for extra in
-            (["gps.pos_noise_m=1"], ["wind.east_mps=3", "faults.uart_garbage=[{t_s=2.5,nbytes=30}]"],
-             ["gps.pos_noise_m=1"])]
+            (["gps.pos_noise_m=1", "scenario.duration_s=6.05"],
+             ["wind.east_mps=3", "faults.uart_garbage=[{t_s=2.5,nbytes=30}]"], ["gps.pos_noise_m=1"])]
     spares = SpareBoards(tmp_path / "runs", reuse=True)
     try:
         runs = [run_bench(cfg, tmp_path / "runs" / f"r{i}", progress="none", boards=spares)
