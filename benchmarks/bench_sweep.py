@@ -49,8 +49,8 @@ def main() -> int:
     ap.add_argument("--duration", type=float, default=130.0)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--keep", choices=("none", "failed", "all"), default="none",
-                    help="the sweep's --keep (none: runs write only their record and share "
-                         "renewed board processes; failed, the command's default: full runs)")
+                    help="the sweep's --keep (none: runs write only their record; failed, the "
+                         "command's default: every file of every run)")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)

@@ -1,16 +1,17 @@
 """A sweep worker's spare board: the next run's board process started while this run flies.
 
-A run whose directory may be kept gets a board process of its own, freshly started (so
-its bytes are those of ``hil run``); only the start moves off the critical path. The spare is
+Without renewal (``reuse=False``) every run gets a board process of its own, freshly
+started (so its bytes are those of ``hil run``); only the start moves off the critical
+path. The spare is
 started right after a run takes its board, with the same build; the next run with that
 build takes it, sets its io log and its stderr file (renamed into the run directory,
 the process keeps writing to it) and waits for its hello as any run would. A run with
 another build, or a spare that died, gets a board started there and then.
 
-Runs nobody keeps (``--keep none``) go one step further: a run that ended cleanly gives
-its board back, and the process is renewed (io ``N``: it becomes the board it was when
-it started, tested byte for byte against fresh boards) for the next run with the same
-build, so that no process is started per run at all.
+A sweep goes one step further: a run that ended cleanly gives its board back, and the
+process is renewed (io ``N``: it becomes the board it was when it started, tested byte
+for byte against fresh boards) for the next run with the same build, so that no process
+is started per run at all.
 """
 from __future__ import annotations
 
@@ -32,11 +33,11 @@ class SpareBoards:
         Where a spare's stderr file waits for its run (on the run directories' file
         system, so that it can be renamed into one).
     reuse : bool
-        Runs whose directories nobody keeps (``--keep none``): a run that ended cleanly
-        gives its board back (:meth:`release`), which is renewed (``N``: the process
-        becomes the board it was when it started) for the next run instead of starting
-        a process. Its stderr file then spans several runs, which is why only runs that
-        are not kept share a process.
+        A run that ended cleanly gives its board back (:meth:`release`), which is
+        renewed (``N``: the process becomes the board it was when it started) for the
+        next run instead of starting a process. A board that wrote anything to its
+        stderr is not renewed: each run's board-stderr.log holds what its board said.
+        False: every run gets a process of its own, started during the run before.
     """
 
     def __init__(self, scratch_dir: Path, reuse: bool = False):
@@ -79,7 +80,12 @@ class SpareBoards:
         scratch = self.scratch_dir / next(self._names)
         try:
             if board.stderr_path is not None:
-                os.replace(board.stderr_path, scratch)   # out of the run directory, as a spare's
+                if os.path.getsize(board.stderr_path):
+                    return False            # it said something: the next run gets a fresh one
+                # The process's stderr file leaves with it, to wait for its next run as a
+                # spare's does; this run keeps an empty one, as its board said nothing.
+                os.replace(board.stderr_path, scratch)
+                open(board.stderr_path, "wb").close()
             board.stderr_path = scratch
             board.renew()
         except (OSError, LinkError, BoardFailure):

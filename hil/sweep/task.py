@@ -71,13 +71,12 @@ def run_task(task: dict, warm: bool = True) -> dict:
         jit.kernel_for(None)
     global _SPARES
     runs_dir = Path(task["run_dir"]).parent
-    # Runs nobody keeps share board processes, renewed between runs (hil/sweep/spare.py).
-    reuse = task.get("keep", "failed") == "none"
-    if _SPARES is None or _SPARES.scratch_dir != runs_dir or _SPARES.reuse != reuse:
+    if _SPARES is None or _SPARES.scratch_dir != runs_dir:
         # A worker of a long-lived cluster may fly several sweeps: spares are per sweep.
+        # Its runs share board processes, renewed between runs (hil/sweep/spare.py).
         if _SPARES is not None:
             _SPARES.close()
-        _SPARES = SpareBoards(runs_dir, reuse=reuse)
+        _SPARES = SpareBoards(runs_dir, reuse=True)
 
     t0 = time.monotonic()
     run_dir = Path(task["run_dir"])

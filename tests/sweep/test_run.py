@@ -241,7 +241,28 @@ def test_a_renewed_board_gives_the_bytes_of_a_fresh_one(tmp_path):
         for name in ("io.log", "uart0-tx.bin", "uart0-rx.bin", "epochs.csv", "states.csv"):
             assert (r.run_dir / name).read_bytes() == (alone.run_dir / name).read_bytes(), (i, name)
     assert len({r.flight.board["pid"] for r in runs}) == 1      # one process for the three
+    assert all((r.run_dir / "board-stderr.log").read_bytes() == b"" for r in runs)
     assert not list((tmp_path / "runs").glob(".spare-*"))     # closed: nothing left
+
+
+def test_a_board_that_wrote_to_stderr_is_not_renewed(tmp_path):
+    from hil.sweep.spare import SpareBoards
+    cfg = load_config(Path(__file__).resolve().parents[2] / "bench.toml",
+                      ["scenario.duration_s=3", "output.plots=false"])
+
+    def says_something(bench, done):     # as a board's warning would land in its stderr
+        with open(bench.writer.run_dir / "board-stderr.log", "ab") as fh:
+            fh.write(b"a warning\n")
+    spares = SpareBoards(tmp_path / "runs", reuse=True)
+    try:
+        first = run_bench(cfg, tmp_path / "runs" / "a", progress="none", boards=spares, on_epoch=says_something)
+        second = run_bench(cfg, tmp_path / "runs" / "b", progress="none", boards=spares)
+        third = run_bench(cfg, tmp_path / "runs" / "c", progress="none", boards=spares)
+    finally:
+        spares.close()
+    assert (first.run_dir / "board-stderr.log").read_bytes().startswith(b"a warning\n")   # kept with its run
+    assert first.flight.board["pid"] != second.flight.board["pid"] == third.flight.board["pid"]
+    assert (third.run_dir / "board-stderr.log").read_bytes() == b""
 
 
 def test_a_spare_whose_scratch_file_is_gone_is_replaced(tmp_path):
