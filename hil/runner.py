@@ -83,7 +83,8 @@ def start_board(cfg, run_dir: Path, io_log, wait: bool = True):
                        io_baud=b.io_baud)
 
 
-def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=None) -> RunResult:
+def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=None,
+              reports=None) -> RunResult:
     """Run one scenario and write its run directory.
 
     Parameters
@@ -101,6 +102,10 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
         :func:`start_board` (a sweep worker's spare boards, started ahead). If it has a
         ``release(board)`` method, a run that ended cleanly hands its board back through
         it; True means the provider keeps it (to renew it for its next run).
+    reports : callable or None
+        ``reports(summary)`` after the flight: False skips the reports made from the
+        logs at the end (track.kml, report.html), for a run directory that will not be
+        kept (a sweep's passed runs with ``--keep failed``). None: always written.
 
     Returns
     -------
@@ -178,7 +183,8 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
         error_seen = error is not None
         # Until the plots, the KML and the report are written the run directory is not
         # complete: an interrupt in between leaves a summary that says what is missing.
-        pending = [*(["track.kml"] if cfg.output.logs else []), *(["plots"] if cfg.output.plots else [])]
+        end_reports = cfg.output.logs and (reports is None or reports(summary))
+        pending = [*(["track.kml"] if end_reports else []), *(["plots"] if cfg.output.plots else [])]
         writer.write_summary({**summary, "complete": False, "passed": False, "outputs_pending": pending})
         if bar is not None:
             bar.__exit__(None, None, None)
@@ -194,7 +200,7 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
                 board.io.write(iop.QUIT_LINE)       # it exits while the KML is written
             except LinkError:
                 pass                                # gone already: close() says how
-        if cfg.output.logs:
+        if end_reports:
             from hil.groundstation.kml import write_run_kml   # track.kml: docs/ground-station.md
             write_run_kml(run_dir)
         if board is not None:
@@ -202,7 +208,7 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
             board = None
         plots = _plots(plotter, run_dir) if cfg.output.plots else []
         writer.write_summary(summary)    # complete: the plots and the KML are there
-        if cfg.output.logs:
+        if end_reports:
             write_run_report(run_dir, cfg)   # report.html (docs/ci.md), with the plots
     finally:
         if bar is not None:

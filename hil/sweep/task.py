@@ -79,6 +79,7 @@ def run_task(task: dict, warm: bool = True) -> dict:
         _SPARES = SpareBoards(runs_dir, reuse=True)
 
     t0 = time.monotonic()
+    keep = task.get("keep", "failed")
     run_dir = Path(task["run_dir"])
     # A run directory left by an interrupted attempt is not this run's: start clean.
     if run_dir.exists():
@@ -89,16 +90,17 @@ def run_task(task: dict, warm: bool = True) -> dict:
     try:
         with contextlib.redirect_stderr(printed):
             # A run nobody keeps writes what its record needs (summary.json, epochs.csv).
-            lean = ["output.logs=false"] if task.get("keep", "failed") == "none" else []
+            lean = ["output.logs=false"] if keep == "none" else []
             cfg = load_config(task["base"], [*task["overrides"], "output.plots=false", *lean])
-            result = run_bench(cfg, run_dir, progress="none", boards=_SPARES)
+            # A passed run of --keep failed is deleted: no track.kml or report.html for it.
+            reports = None if keep == "all" else (lambda s: not s.get("passed"))
+            result = run_bench(cfg, run_dir, progress="none", boards=_SPARES, reports=reports)
         summary, error, exit_code = result.summary, result.error, result.exit_code
     except ConfigError as exc:
         error, exit_code = str(exc), 2
     except Exception as exc:  # a defect in a run is a lost run, never a lost sweep
         error, exit_code = f"{type(exc).__name__}: {exc}", 3
     track = _track(run_dir)
-    keep = task.get("keep", "failed")
     kept = run_dir.exists() and (keep == "all" or (keep == "failed" and exit_code != 0))
     if kept and exit_code != 0 and task.get("plot_failed", True):
         try:

@@ -29,3 +29,14 @@ def test_logs_off_with_plots_on_is_refused_naming_both_keys():
         loads_config("[output]\nlogs = false\nplots = true\n", "lean.toml", [])
     message = str(err.value)
     assert "lean.toml" in message and "[output] plots" in message and "logs = false" in message
+
+
+def test_reports_false_skips_the_end_reports_of_a_run_not_kept(default_run, tmp_path):
+    seen = []
+    got = run_bench(config(), tmp_path / "r", reports=lambda s: seen.append(s["passed"]) or False)
+    names = {p.name for p in got.run_dir.iterdir()}
+    assert seen == [default_run.summary["passed"]]           # asked with the run's summary
+    assert "track.kml" not in names and "report.html" not in names
+    assert {"states.csv", "io.log", "track.gpx", "epochs.csv"} <= names   # the logs are there
+    assert read_summary(got.run_dir)["complete"] is True
+    assert (got.run_dir / "io.log").read_bytes() == (default_run.run_dir / "io.log").read_bytes()

@@ -65,6 +65,7 @@ def test_keep_failed_removes_the_directories_of_passed_runs(write_sweep, tmp_pat
     kept = [p.name for p in (out / "runs").iterdir()]
     assert kept == [f"00001-{runs[1].run_id}"]
     assert (out / "runs" / kept[0] / "ground_track.png").is_file()   # failed runs get their plots
+    assert (out / "runs" / kept[0] / "track.kml").is_file() and (out / "runs" / kept[0] / "report.html").is_file()
     assert result.exit_code == 1
     worst = result.summary["worst"]["min_waypoint_switches"][0]
     assert worst["index"] == 1 and worst["passed"] is False
