@@ -324,8 +324,8 @@ class EmulatedBoard(BoardHandle):
             self.become_ready(startup_timeout_s)
 
     def become_ready(self, startup_timeout_s: float = STARTUP_TIMEOUT_S) -> None:
-        """Wait for the hello of a board started with ``wait=False`` (a spare started
-        ahead of its run, whose ``io_log`` and ``stderr_path`` its run has set since).
+        """Wait for the hello of a board started with ``wait=False`` or renewed (whose
+        ``io_log`` and ``stderr_path`` its run may have set since).
 
         Raises
         ------

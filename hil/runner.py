@@ -99,7 +99,7 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
         break things mid-run).
     boards : callable or None
         ``boards(cfg, run_dir, io_log)`` gives the run its board in place of
-        :func:`start_board` (a sweep worker's spare boards, started ahead). If it has a
+        :func:`start_board` (a sweep worker's renewed board, hil/sweep/spare.py). If it has a
         ``release(board)`` method, a run that ended cleanly hands its board back through
         it; True means the provider keeps it (to renew it for its next run).
     reports : callable or None

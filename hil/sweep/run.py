@@ -117,7 +117,7 @@ def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: s
     finally:
         table.close()
         executor.close()
-        # The workers' spare boards died with them; their stderr files go too.
+        # The workers' kept boards died with them; their stderr files go too.
         for left in (out / "runs").glob(".spare-*.log"):
             left.unlink(missing_ok=True)
     rows.sort(key=lambda r: int(r["index"]))

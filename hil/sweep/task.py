@@ -17,7 +17,7 @@ from pathlib import Path
 from hil.sweep.spare import SpareBoards
 
 KEEP_CHOICES = ("failed", "all", "none")
-#: This worker process's spare boards (one sweep's runs directory; started on first use).
+#: This worker process's board between runs (one sweep's runs directory; made on first use).
 _SPARES: SpareBoards | None = None
 #: Ground-track points kept per run for the overlay plot (one per fix is plenty).
 TRACK_POINTS_MAX = 2000
@@ -72,11 +72,11 @@ def run_task(task: dict, warm: bool = True) -> dict:
     global _SPARES
     runs_dir = Path(task["run_dir"]).parent
     if _SPARES is None or _SPARES.scratch_dir != runs_dir:
-        # A worker of a long-lived cluster may fly several sweeps: spares are per sweep.
+        # A worker of a long-lived cluster may fly several sweeps: its board is per sweep.
         # Its runs share board processes, renewed between runs (hil/sweep/spare.py).
         if _SPARES is not None:
             _SPARES.close()
-        _SPARES = SpareBoards(runs_dir, reuse=True)
+        _SPARES = SpareBoards(runs_dir)
 
     t0 = time.monotonic()
     keep = task.get("keep", "failed")

@@ -201,27 +201,8 @@ def test_cli_bad_sweep_file_exits_2_naming_the_param(write_sweep):
     assert "Traceback" not in proc.stderr
 
 
-def test_a_spare_board_gives_the_bytes_of_a_fresh_one(tmp_path):
-    # Three runs through one worker's spares: the second and third take a board started
-    # during the run before; every output file is that of the run flown alone.
-    from hil.sweep.spare import SpareBoards
-    cfg = load_config(Path(__file__).resolve().parents[2] / "bench.toml",
-                      ["scenario.duration_s=6", "output.plots=false", "gps.pos_noise_m=1"])
-    spares = SpareBoards(tmp_path / "runs")
-    try:
-        runs = [run_bench(cfg, tmp_path / "runs" / f"r{i}", progress="none", boards=spares) for i in range(3)]
-    finally:
-        spares.close()
-    alone = run_bench(cfg, tmp_path / "alone", progress="none")
-    for r in runs:
-        for name in ("io.log", "uart0-tx.bin", "uart0-rx.bin", "epochs.csv", "states.csv", "board-stderr.log"):
-            assert (r.run_dir / name).read_bytes() == (tmp_path / "alone" / name).read_bytes(), name
-    assert not list((tmp_path / "runs").glob(".spare-*"))     # closed: nothing left
-    assert len({r.flight.board["pid"] for r in runs}) == 3      # a process of its own per run
-
-
 def test_a_renewed_board_gives_the_bytes_of_a_fresh_one(tmp_path):
-    # Runs nobody keeps share one board process, renewed (N) between them: each run's
+    # A worker's runs share one board process, renewed (N) between them: each run's
     # files are those of the run flown alone on a board of its own, whatever came before.
     from hil.sweep.spare import SpareBoards
     bench = Path(__file__).resolve().parents[2] / "bench.toml"
@@ -231,7 +212,7 @@ def test_a_renewed_board_gives_the_bytes_of_a_fresh_one(tmp_path):
     cfgs = [load_config(bench, base + extra) for extra in
             (["gps.pos_noise_m=1", "scenario.duration_s=6.05"],
              ["wind.east_mps=3", "faults.uart_garbage=[{t_s=2.5,nbytes=30}]"], ["gps.pos_noise_m=1"])]
-    spares = SpareBoards(tmp_path / "runs", reuse=True)
+    spares = SpareBoards(tmp_path / "runs")
     try:
         runs = [run_bench(cfg, tmp_path / "runs" / f"r{i}", progress="none", boards=spares)
                 for i, cfg in enumerate(cfgs)]
@@ -254,7 +235,7 @@ def test_a_board_that_wrote_to_stderr_is_not_renewed(tmp_path):
     def says_something(bench, done):     # as a board's warning would land in its stderr
         with open(bench.writer.run_dir / "board-stderr.log", "ab") as fh:
             fh.write(b"a warning\n")
-    spares = SpareBoards(tmp_path / "runs", reuse=True)
+    spares = SpareBoards(tmp_path / "runs")
     try:
         first = run_bench(cfg, tmp_path / "runs" / "a", progress="none", boards=spares, on_epoch=says_something)
         second = run_bench(cfg, tmp_path / "runs" / "b", progress="none", boards=spares)
