@@ -106,6 +106,10 @@ class BoardHandle:
         self.uart0, self.io = uart0, io
         self.timeout_s = timeout_s
         self.io_log = io_log
+        self._new_exchange()
+
+    def _new_exchange(self) -> None:
+        """Nothing sent, read or said yet: a board just started (or renewed)."""
         self._lines = iop.LineBuffer()
         self.uart0_bytes_sent = 0
         self.hello: iop.Hello | None = None
@@ -363,7 +367,7 @@ class EmulatedBoard(BoardHandle):
         if self._barriers_sent > self._acks_taken:
             self.collect(until_sync=0, last_barrier=True)
         self.io.write(iop.NEW_BOARD_LINE)
-        BoardHandle.__init__(self, self.uart0, self.io, self.timeout_s)
+        self._new_exchange()
 
     def _wait_io(self, timeout_s: float) -> list:
         self.check_alive()
