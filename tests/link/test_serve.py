@@ -510,3 +510,14 @@ def test_a_pty_end_nobody_has_open_drops_output_and_comes_back():
             os.close(user)
     finally:
         os.close(master)
+
+
+def test_realtime_n_is_refused_and_the_board_flies_on():
+    server, clock, _, io, _ = realtime_server()
+    at(server, clock, 0.1)
+    board = server.board
+    io.chunks.append(b"N\n")
+    at(server, clock, 0.2)
+    assert [line for line in io.lines() if line.startswith("X ")] == [
+        "X 'N': N needs a lock-step board started by firmware-model serve"]
+    assert server.board is board and board.aclk_ticks == int(0.2 * ACLK_HZ)
