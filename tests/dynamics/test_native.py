@@ -1,0 +1,137 @@
+"""The native object of the compiled kernel (hil/dynamics/native.py): built here into a
+cache of the test's own, loaded without numba, and bit for bit the Python kernel.
+
+Every comparison is exact (==), as in test_kernel.py: the object is numba's machine code
+for the same IEEE double operations in the same order.
+"""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hil.dynamics import jit, kernel, native
+from tests.dynamics.test_kernel import COUNTS, SATURATED, TURN_CLIMB
+
+pytest.importorskip("numba")
+REPO = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    """A cache directory holding an entry built for these kernels; the process maps it
+    anew (not an entry ``make`` built)."""
+    root = tmp_path_factory.mktemp("xdg")
+    user = root / "uav-hil-bench"
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(native, "cache_dirs", lambda: [user])
+        mp.setattr(native, "_loaded", None)
+        path = native.build()
+        yield root, path
+
+
+@pytest.fixture()
+def kernels(cache):
+    loaded = native.load()
+    assert loaded is not None
+    return loaded
+
+
+def test_the_entry_is_written_where_asked_and_named_after_its_key(cache):
+    root, path = cache
+    assert path.parent == root / "uav-hil-bench"
+    assert path.name == f"kernel-{native._key()}.o"
+    assert native.entry_path() == path
+    assert path.read_bytes().startswith(native._MAGIC)
+
+
+@pytest.mark.parametrize("case, n", [(TURN_CLIMB, 6000), (SATURATED, 150), (TURN_CLIMB, 0)])
+def test_native_steps_equal_python(kernels, case, n):
+    steps, _ = kernels
+    assert steps is not kernel.inner_steps
+    assert steps(*case.kernel_args(n)) == kernel.inner_steps(*case.kernel_args(n))
+
+
+@pytest.mark.parametrize("case", [TURN_CLIMB, SATURATED])
+@pytest.mark.parametrize("counts", [COUNTS, [], [0, 5, 0]])
+def test_native_segments_equal_python(kernels, case, counts):
+    _, segments = kernels
+    args = case.kernel_args(0)[:-1]
+    steps = np.array(counts, dtype=np.int64)     # as World passes them
+    assert segments(*args, steps) == kernel.inner_segments(*args, steps)
+
+
+def test_zero_airspeed_raises_what_the_python_kernel_raises(kernels):
+    # The object divides by zero the IEEE way; the call is then flown by the Python
+    # kernel, which raises as every other kernel does.
+    steps, _ = kernels
+    args = list(TURN_CLIMB.kernel_args(3))
+    args[0], args[2] = (0.0,) * 12, (0.0, 0.0, 0.0)    # at rest in still air
+    with pytest.raises(ZeroDivisionError):
+        kernel.inner_steps(*args)
+    with pytest.raises(ZeroDivisionError):
+        steps(*args)
+
+
+def test_an_entry_for_other_kernels_is_not_used(cache, monkeypatch):
+    # Editing any kernel changes the digest of their sources, so the name looked for.
+    monkeypatch.setattr(jit, "_sources_digest", lambda functions: "an edited kernel")
+    assert native.entry_path() is None
+    assert native.load() is None
+
+
+@pytest.mark.parametrize("damage", ["magic", "sizes", "format", "truncated"])
+def test_a_damaged_or_foreign_entry_is_refused(cache, tmp_path, monkeypatch, damage):
+    _, good = cache
+    raw = good.read_bytes()
+    head, _, obj = raw[len(native._MAGIC):].partition(b"\n")
+    header = json.loads(head)
+    if damage == "magic":
+        raw = b"something else\n" + raw[len(native._MAGIC):]
+    elif damage == "truncated":
+        raw = raw[:len(native._MAGIC) + len(head) + 1 + len(obj) // 3]
+    else:
+        header["sizes" if damage == "sizes" else "format"] = [1] if damage == "sizes" else 99
+        raw = native._MAGIC + json.dumps(header).encode() + b"\n" + obj
+    (tmp_path / good.name).write_bytes(raw)
+    monkeypatch.setattr(native, "cache_dirs", lambda: [tmp_path])
+    monkeypatch.setattr(native, "_loaded", None)
+    assert native.load() is None
+
+
+def test_no_entry_leaves_numba_or_python(monkeypatch, tmp_path):
+    monkeypatch.setattr(native, "cache_dirs", lambda: [tmp_path / "none"])
+    assert native.entry_path() is None
+    assert native.load() is None
+
+
+def test_a_fresh_process_loads_it_without_numba(cache):
+    # What a run gets: the entry mapped by llvmlite alone, numba never imported, and the
+    # kernel a flight of 5,000 steps picks is that one.
+    root, _ = cache
+    code = f"""
+import json, sys
+from hil.dynamics import jit, kernel
+from tests.dynamics.test_kernel import TURN_CLIMB
+steps = jit.kernel_for({jit.NATIVE_MIN_STEPS})
+same = steps(*TURN_CLIMB.kernel_args(2000)) == kernel.inner_steps(*TURN_CLIMB.kernel_args(2000))
+print(json.dumps([jit.ACTIVE, "numba" in sys.modules, same]))
+"""
+    env = dict(os.environ, XDG_CACHE_HOME=str(root))
+    env.pop("HIL_NO_JIT", None)
+    env.pop("HIL_JIT", None)
+    out = subprocess.run([sys.executable, "-c", code], cwd=REPO, env=env, capture_output=True,
+                         text=True, timeout=120, check=True).stdout
+    assert json.loads(out) == ["native", False, True]
+
+
+def test_the_command_builds_once_then_reports_the_entry(cache, monkeypatch, capsys):
+    _, path = cache
+    assert native.main([]) == 0
+    assert f"{path} (up to date)" in capsys.readouterr().out
+    monkeypatch.setattr(native, "build", lambda: (_ for _ in ()).throw(OSError("read-only")))
+    assert native.main(["--force"]) == 1
+    assert "no compiled kernel built (read-only)" in capsys.readouterr().err
