@@ -1,16 +1,23 @@
-"""The inner-loop kernel, compiled by numba when it is available and pays for itself.
+"""The inner-loop kernel, compiled when it can be had and pays for itself.
 
-:func:`kernel_for` gives :func:`hil.dynamics.kernel.inner_steps` compiled with
-``numba.njit(fastmath=False)`` or the pure-Python function itself; both give the same bits
-(tests/dynamics/test_kernel.py). Importing numba and loading the compiled code from its
-cache costs a process about 0.3 s, which the compiled kernel earns back only over some
-40,000 physics steps (400 s of flight at 10 ms, see docs/dynamics.md): so a flight uses
-it from :data:`MIN_STEPS` steps on, or once the process has it loaded anyway (a tool
-flying many runs calls :func:`preload` once). :func:`preload` loads it in a background
-thread, so that a run can start its board meanwhile. ``HIL_NO_JIT=1`` always runs the
-Python kernel, ``HIL_JIT=1`` always the compiled one. ``jit.inner_steps`` and
-``jit.ACTIVE`` (``"numba"`` or ``"python"``) are the compiled kernel if it can be had
-(loading it on first use), for tools and tests.
+:func:`kernel_for` gives :func:`hil.dynamics.kernel.inner_steps` compiled or the
+pure-Python function itself; all give the same bits (tests/dynamics/test_kernel.py,
+test_native.py). The compiled code comes in two forms:
+
+* the **native object** (:mod:`hil.dynamics.native`): numba's machine code for the chain,
+  written once to a cache entry (``make`` builds it) and mapped by llvmlite alone, about
+  70 ms per process: a flight uses it from :data:`NATIVE_MIN_STEPS` steps on;
+* **numba** itself (``numba.njit(fastmath=False)``, from numba's own cache) where there is
+  no native entry for these kernels: importing numba and loading its code costs a process
+  about 0.3 s, earned back only over some 40,000 physics steps (:data:`MIN_STEPS`, 400 s
+  of flight at 10 ms, see docs/dynamics.md).
+
+Either is used too once the process has it loaded (a tool flying many runs calls
+:func:`preload` once). :func:`preload` loads it in a background thread, so that a run can
+start its board meanwhile. ``HIL_NO_JIT=1`` always runs the Python kernel, ``HIL_JIT=1``
+always the compiled one. ``jit.inner_steps`` and ``jit.ACTIVE`` (``"native"``,
+``"numba"`` or ``"python"``) are the compiled kernel if it can be had (loading it on
+first use), for tools and tests.
 
 How the chain is compiled: the kernels call each other through their modules' globals,
 and numba needs compiled callees there. Rather than swapping the module globals (which
@@ -103,8 +110,12 @@ _chain: Any = None         # the compiled chains once built (see _entry)
 _segments_chain: Any = None
 
 
-#: Physics steps from which a run uses the compiled kernel (see the module docstring).
+#: Physics steps from which a run uses numba's compiled kernel (see the module docstring).
 MIN_STEPS = 40_000
+#: The same for the native object (:mod:`hil.dynamics.native`), which costs a process
+#: about 70 ms to load instead of 0.3 s: the Python kernel's 13 us a step more pay for
+#: it from some 5,000 steps (50 s of flight at 10 ms).
+NATIVE_MIN_STEPS = 5_000
 
 _lock = threading.Lock()
 _loaded: tuple | None = None          # (active, inner_steps, inner_segments) once decided
@@ -112,15 +123,25 @@ _loader: threading.Thread | None = None
 
 
 def _load():
-    global _chain, _segments_chain
-    python = ("python", kernel.inner_steps, kernel.inner_segments)
+    """(active, inner_steps, inner_segments): the native object if there is one for these
+    kernels, else numba's, else the Python kernels."""
     if os.environ.get("HIL_NO_JIT"):
-        return python
+        return "python", kernel.inner_steps, kernel.inner_segments
+    from hil.dynamics import native
+    kernels = native.load()
+    if kernels is not None:
+        return ("native", *kernels)
+    return _load_numba()
+
+
+def _load_numba():
+    """The kernels compiled by numba (from its on-disk cache when it has them)."""
+    global _chain, _segments_chain
     try:
         import numba
         import numpy as np
     except ImportError:
-        return python
+        return "python", kernel.inner_steps, kernel.inner_segments
     njit = numba.njit(fastmath=False)
     done: dict = {}
     _chain = _compile_chain(kernel.inner_steps, njit, done)
@@ -172,7 +193,10 @@ def wants_compiled(n_steps: int | None) -> bool:
         return False
     if os.environ.get("HIL_JIT") or _loaded is not None or n_steps is None:
         return True
-    return n_steps >= MIN_STEPS
+    if n_steps >= MIN_STEPS:
+        return True
+    from hil.dynamics import native
+    return n_steps >= NATIVE_MIN_STEPS and native.entry_path() is not None
 
 
 def preload(n_steps: int | None = None) -> None:

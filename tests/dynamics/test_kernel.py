@@ -6,6 +6,7 @@ compiler/libm that changed the arithmetic).
 """
 import importlib
 import math
+from pathlib import Path
 
 import pytest
 
@@ -150,33 +151,37 @@ def test_chain_discovery_reaches_every_kernel():
             "re2b_tuple"} <= names
 
 
-needs_numba = pytest.mark.skipif(jit.ACTIVE != "numba",
-                                 reason="numba not installed, or HIL_NO_JIT is set")
+@pytest.fixture(scope="module")
+def numba_kernels():
+    """numba's compiled (inner_steps, inner_segments), whatever a run would pick (the
+    native object, tests/dynamics/test_native.py, comes first where it is built)."""
+    active, steps, segments = jit._load_numba()
+    if active != "numba":
+        pytest.skip("numba not installed")
+    return steps, segments
 
 
-@needs_numba
 @pytest.mark.parametrize("case, n", [(TURN_CLIMB, 6000), (SATURATED, 150)])
-def test_numba_kernel_equals_python(case, n):
-    assert jit.inner_steps(*case.kernel_args(n)) == kernel.inner_steps(*case.kernel_args(n))
+def test_numba_kernel_equals_python(numba_kernels, case, n):
+    steps, _ = numba_kernels
+    assert steps(*case.kernel_args(n)) == kernel.inner_steps(*case.kernel_args(n))
 
 
-@needs_numba
 @pytest.mark.parametrize("case", [TURN_CLIMB, SATURATED])
-def test_numba_segments_equal_python(case):
+def test_numba_segments_equal_python(numba_kernels, case):
     import numpy as np
     counts = np.array(COUNTS, dtype=np.int64)
-    _, segments = jit.kernels_for(None)
+    _, segments = numba_kernels
     assert segments is not kernel.inner_segments
     args = case.kernel_args(0)[:-1]
     assert segments(*args, counts) == kernel.inner_segments(*args, counts)
 
 
-@needs_numba
-def test_compiling_leaves_the_python_kernels_alone():
+def test_compiling_leaves_the_python_kernels_alone(numba_kernels):
     from hil.dynamics import integrate
     assert integrate.derivative_tuple is derivative_tuple
     assert type(derivative_tuple).__name__ == "function"
-    assert jit.inner_steps is not kernel.inner_steps
+    assert numba_kernels[0] is not kernel.inner_steps
 
 
 def test_hil_no_jit_selects_python(monkeypatch):
@@ -194,8 +199,16 @@ def test_the_compiled_kernel_only_for_flights_that_repay_its_loading(monkeypatch
     for name in ("HIL_JIT", "HIL_NO_JIT"):
         monkeypatch.delenv(name, raising=False)
     monkeypatch.setattr(jit, "_loaded", None)
+    from hil.dynamics import native
+    # Without a native object: numba, from MIN_STEPS on.
+    monkeypatch.setattr(native, "entry_path", lambda: None)
     assert jit.kernel_for(jit.MIN_STEPS - 1) is kernel.inner_steps
     assert jit.wants_compiled(jit.MIN_STEPS) and jit.wants_compiled(None)
+    # With one: from NATIVE_MIN_STEPS on, far sooner.
+    monkeypatch.setattr(native, "entry_path", lambda: Path("kernel.o"))
+    assert jit.NATIVE_MIN_STEPS < jit.MIN_STEPS
+    assert jit.kernel_for(jit.NATIVE_MIN_STEPS - 1) is kernel.inner_steps
+    assert jit.wants_compiled(jit.NATIVE_MIN_STEPS)
     monkeypatch.setenv("HIL_JIT", "1")
     assert jit.wants_compiled(1)
     monkeypatch.setenv("HIL_NO_JIT", "1")
@@ -208,7 +221,7 @@ def test_the_compiled_kernel_only_for_flights_that_repay_its_loading(monkeypatch
     assert jit.kernel_for(1) is loaded
 
 
-@needs_numba
+@pytest.mark.skipif(jit.ACTIVE == "python", reason="no compiled kernel: numba not installed, or HIL_NO_JIT")
 def test_preloading_in_the_background_gives_the_same_kernel():
     jit.preload(None)
     assert jit.kernel_for(None) is jit.inner_steps
@@ -231,7 +244,7 @@ def test_no_writable_cache_compiles_in_memory_instead_of_failing(monkeypatch):
         return real(*args, **kw)
     monkeypatch.setattr(numba, "njit", njit)
     monkeypatch.delenv("HIL_NO_JIT", raising=False)
-    active, compiled, segments = jit._load()
+    active, compiled, segments = jit._load_numba()
     assert active == "numba"
     args = list(jit._warm_up_args())
     args[0] = (0.0, 0.0, -992.0, 0.0, 0.0576, 0.0, 27.83, 0.0, 1.6, 0.0, 0.0, 0.0)   # level, 27.9 m/s
