@@ -31,14 +31,21 @@ $(VENV)/.compiled: $(SOURCES) | $(BIN)/python
 	$(BIN)/python -m compileall -q hil firmware_model nmea
 	@touch $@
 
-run: $(VENV)/.installed-run $(VENV)/.compiled
+# The airframe's compiled kernel as a native object (hil/dynamics/native.py): built in a
+# few seconds when the kernels change, then every run maps it in ~70 ms instead of
+# importing numba. Without it runs are as correct, only slower.
+$(VENV)/.kernel: $(SOURCES) $(VENV)/.installed-run
+	$(BIN)/python -m hil.dynamics.native || true
+	@touch $@
+
+run: $(VENV)/.installed-run $(VENV)/.compiled $(VENV)/.kernel
 	$(BIN)/hil run bench.toml
 
-test: $(VENV)/.installed-test $(VENV)/.compiled
+test: $(VENV)/.installed-test $(VENV)/.compiled $(VENV)/.kernel
 	$(BIN)/python -m mypy
 	$(BIN)/python -m pytest
 
-bench: $(VENV)/.installed-test $(VENV)/.compiled
+bench: $(VENV)/.installed-test $(VENV)/.compiled $(VENV)/.kernel
 	$(BIN)/python benchmarks/run_all.py
 
 clean:
