@@ -3,9 +3,10 @@
 Figures, each the best and the median of N runs:
 
 * loop real-time factor of the default run (``summary.json``; the board in its own
-  process on two ptys, start-up excluded), with the compiled kernel (numba, loaded
-  beforehand, as a tool flying many runs in one process has it) and with the Python
-  kernel; board process CPU per epoch beside it;
+  process on two ptys, start-up excluded): with the kernel a plain ``hil run`` picks
+  ("as run"), with the compiled kernel (the native object or numba, loaded beforehand,
+  as a tool flying many runs in one process has it) and with the Python kernel; board
+  process CPU per epoch beside it;
 * the whole command ``hil run bench.toml`` with its two plots, and with
   ``output.plots=false`` (wall time and the largest resident set of its processes);
 * ``hil --help`` (the command line's own start-up) and the import of what a run imports;
@@ -124,7 +125,9 @@ def main(argv=None) -> int:
         rows.setdefault(figure, {})[tree.name] = text
 
     n = args.runs
-    for label, env in (("compiled kernel", {"HIL_JIT": "1"}), ("Python kernel", {"HIL_NO_JIT": "1"})):
+    # "as run": the kernel a plain ``hil run`` of this flight picks in each tree.
+    for label, env in (("as run", {}), ("compiled kernel", {"HIL_JIT": "1"}),
+                       ("Python kernel", {"HIL_NO_JIT": "1"})):
         for tree in trees:
             loop = tree.loop(n, args.sets, env)
             put(f"loop RTF, {label} (x, best / median)", tree, best_median([r[0] for r in loop], max))

@@ -3,7 +3,7 @@
 Kept apart from the CLI so tests and other tools can run the bench in-process. The
 run's start is arranged so that its slow parts overlap: the plot worker (matplotlib)
 starts first, the board process boots while the bench's own modules and, for a long
-flight, the compiled kernel (numba) load, and the board shuts down while the plots are
+flight, the compiled kernel load, and the board shuts down while the plots are
 drawn.
 """
 from __future__ import annotations
@@ -121,7 +121,7 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
         cfg, _, capture_notes = capture_setup(cfg)     # raises CaptureError (a ConfigError) for a bad log
     # The slow parts of the start first, so that they overlap the board's start-up: the
     # plot worker (matplotlib), the board process, then the bench's own imports and the
-    # compiled kernel (numba) while the board boots.
+    # compiled kernel while the board boots.
     plotter = _start_plotter() if cfg.output.plots else None
     writer = board = bar = None
     error_seen = True   # until the run ends normally: a failed board is killed, not asked
