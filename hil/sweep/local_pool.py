@@ -32,6 +32,12 @@ def warm_up() -> None:
     jit.kernel_for(None)
 
 
+def _kernel_loads_fast() -> bool:
+    """Whether the compiled kernel is a native object (70 ms to map), not numba (0.5 s)."""
+    from hil.dynamics import native
+    return native.entry_path() is not None
+
+
 def _worker(conn: multiprocessing.connection.Connection, warm: bool) -> None:
     # The sweep's parent owns Ctrl-C: it stops the workers itself.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -96,11 +102,14 @@ class LocalPool(Executor):
         pending = deque(dict(t, attempt=1) for t in tasks)
         n_slots = min(self.workers, len(pending))
         # Forked workers inherit what the parent has loaded. So the parent loads the
-        # compiled kernel once, in a thread, while one cold worker flies the first run
-        # with the Python kernel; the other workers are forked warm when it is loaded,
-        # and the cold one is replaced by a warm one after its run. (Spawned workers
-        # inherit nothing: each warms itself.)
+        # compiled kernel once: a native object at once, numba in a thread while one
+        # cold worker flies the first run with the Python kernel; the other workers are
+        # forked warm when it is loaded, and the cold one is replaced by a warm one
+        # after its run. (Spawned workers inherit nothing: each warms itself.)
         warming = self._ctx.get_start_method() == "fork" and len(pending) > 1 and not self._parent_warm
+        if warming and _kernel_loads_fast():
+            warm_up()
+            self._parent_warm, warming = True, False
         if warming:
             warmed_r, warmed_w = multiprocessing.Pipe(duplex=False)
             loader = threading.Thread(target=self._warm_parent, args=(warmed_w,), daemon=True)

@@ -109,6 +109,30 @@ def test_a_dead_worker_costs_one_retry_then_the_run_is_lost(monkeypatch):
     assert "its worker died twice (last: exit status 9)" in records[1]["error"]
 
 
+@pytest.mark.parametrize("fast", [True, False])
+def test_workers_are_forked_warm_or_one_flies_cold_while_the_kernel_loads(monkeypatch, fast):
+    # A native kernel object maps in a tenth of a second: the parent loads it and every
+    # worker is warm. numba takes half a second: one worker flies the first run cold
+    # (Python kernel, same bits) meanwhile.
+    import hil.sweep.local_pool as local_pool
+    import hil.sweep.task
+    monkeypatch.setattr(local_pool, "_kernel_loads_fast", lambda: fast)
+    monkeypatch.setattr(hil.sweep.task, "run_task",
+                        lambda task, warm=True: {"index": task["index"], "warm": warm})
+    pool = LocalPool(2)
+    try:
+        records = list(pool.run([{"index": i, "run_id": f"r{i}"} for i in range(6)]))
+    finally:
+        pool.close()
+    assert sorted(r["index"] for r in records) == list(range(6))
+    cold = sorted(r["index"] for r in records if not r["warm"])
+    if fast:
+        assert cold == []
+    else:
+        # The first run, and any more the cold worker flew before the parent was warm.
+        assert cold and cold[0] == 0
+
+
 def test_resume_flies_only_the_missing_runs_and_refuses_without_the_flag(write_sweep, tmp_path):
     spec, runs = prepare(write_sweep(GRID_2X2))
     out = tmp_path / "out"
