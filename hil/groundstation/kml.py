@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Iterator, Sequence
 
+from hil.report.gpx import UtcText, utc_text
 from hil.telemetry import Record, SECONDS_PER_DAY, TelemetryDecoder
 
 KML_NS = "http://www.opengis.net/kml/2.2"
@@ -43,30 +44,8 @@ class TrackPoint:
     alt_msl_m: float
 
 
-def kml_time(t: datetime.datetime) -> str:
-    """xsd:dateTime in UTC with milliseconds when there are any: ``2009-08-01T18:30:00.100Z``."""
-    t = t.astimezone(datetime.timezone.utc) if t.tzinfo else t
-    text = t.strftime("%Y-%m-%dT%H:%M:%S")
-    return text + (f".{t.microsecond // 1000:03d}" if t.microsecond else "") + "Z"
-
-
-class _KmlClock:
-    """:func:`kml_time` of a track's points, the date and time of day formatted once per
-    second (a track has ten points or more a second, strftime is most of the cost)."""
-
-    def __init__(self):
-        self._second: tuple | None = None
-        self._text = ""
-
-    def __call__(self, t: datetime.datetime) -> str:
-        if t.tzinfo is not None and t.tzinfo is not datetime.timezone.utc:
-            t = t.astimezone(datetime.timezone.utc)   # (a no-op for a time already in UTC)
-        second = (t.second, t.minute, t.hour, t.day, t.month, t.year)
-        if second != self._second:
-            self._second = second
-            self._text = t.strftime("%Y-%m-%dT%H:%M:%S")
-        ms = t.microsecond
-        return self._text + (f".{ms // 1000:03d}Z" if ms else "Z")
+#: xsd:dateTime of a point in UTC (``2009-08-01T18:30:00.100Z``): the text GPX uses too.
+kml_time = utc_text
 
 
 def _check(lat: float, lon: float, where: str) -> None:
@@ -154,7 +133,7 @@ def write_kml(path: str | Path, *, name: str, tracks: Iterable[tuple[str, str, I
 def _write_track(out, track_name: str, points: Iterable[TrackPoint], scratch_dir: Path) -> None:
     """A gx:Track's ``<when>`` elements, then its ``<gx:coord>`` ("lon lat alt") ones."""
     isfinite = math.isfinite
-    when_text = _KmlClock()
+    when_text = UtcText()
     with tempfile.TemporaryFile("w+", encoding="utf-8", dir=scratch_dir) as coords:
         whens, lines, i = [], [], 0
         for p in points:

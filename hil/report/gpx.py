@@ -159,10 +159,48 @@ def write_gpx(path: str | Path, points: Iterable[tuple[str, float, float, float]
     return track.count
 
 
+#: The whole seconds of a time text; the milliseconds, if any, and the "Z" follow.
+_WHOLE_SECONDS = "%Y-%m-%dT%H:%M:%S"
+#: The end of a time text after its whole seconds, by milliseconds: "Z", ".001Z" ...
+_MS_SUFFIX = ("Z",) + tuple(f".{ms:03d}Z" for ms in range(1, 1000))
+
+
+def utc_text(t: datetime.datetime) -> str:
+    """``t`` as ISO 8601 UTC text (xsd:dateTime, as GPX and KML take it), with the
+    milliseconds when there are any: ``2009-08-01T18:30:00.100Z``. An aware ``t`` is
+    converted to UTC, a naive one is taken as UTC."""
+    if t.tzinfo is not None and t.tzinfo is not datetime.timezone.utc:
+        t = t.astimezone(datetime.timezone.utc)
+    return t.strftime(_WHOLE_SECONDS) + (f".{t.microsecond // 1000:03d}Z" if t.microsecond else "Z")
+
+
+def utc_iso(start: datetime.datetime, t_s: float) -> str:
+    """``start + t_s`` as :func:`utc_text`, rounded to the millisecond."""
+    return utc_text(start + datetime.timedelta(milliseconds=round(t_s * 1000.0)))
+
+
+class UtcText:
+    """:func:`utc_text` of a track's times, in order: the date and time of day formatted
+    once per second (a track has ten points or more a second; strftime is most of the cost)."""
+
+    def __init__(self):
+        self._second: tuple | None = None
+        self._text = ""
+
+    def __call__(self, t: datetime.datetime) -> str:
+        if t.tzinfo is not None and t.tzinfo is not datetime.timezone.utc:
+            t = t.astimezone(datetime.timezone.utc)
+        second = (t.second, t.minute, t.hour, t.day, t.month, t.year)
+        if second != self._second:
+            self._second = second
+            self._text = t.strftime(_WHOLE_SECONDS)
+        ms = t.microsecond
+        return self._text + (f".{ms // 1000:03d}Z" if ms else "Z")
+
+
 class UtcClock:
-    """``start + t_s`` as ISO 8601 UTC text with millisecond resolution, e.g.
-    ``2009-08-01T18:30:00.100Z`` (:func:`utc_iso`), the date and time of day formatted
-    once per second of track."""
+    """:func:`utc_iso` of ``start`` and a track's offsets in seconds, in order, formatted
+    as :class:`UtcText` does, without a datetime per point."""
 
     def __init__(self, start: datetime.datetime):
         self.start = start
@@ -171,25 +209,13 @@ class UtcClock:
         self._text = ""
 
     def __call__(self, t_s: float) -> str:
-        ms = round(t_s * 1000.0)
         if not self._whole:
             return utc_iso(self.start, t_s)
-        second, frac_ms = divmod(ms, 1000)
+        second, frac_ms = divmod(round(t_s * 1000.0), 1000)
         if second != self._second:
             self._second = second
-            self._text = (self.start + datetime.timedelta(seconds=second)).strftime("%Y-%m-%dT%H:%M:%S")
+            self._text = (self.start + datetime.timedelta(seconds=second)).strftime(_WHOLE_SECONDS)
         return self._text + _MS_SUFFIX[frac_ms]
-
-
-#: The end of a time text after its whole seconds, by milliseconds: "Z", ".001Z" ...
-_MS_SUFFIX = ("Z",) + tuple(f".{ms:03d}Z" for ms in range(1, 1000))
-
-
-def utc_iso(start: datetime.datetime, t_s: float) -> str:
-    """``start + t_s`` as ISO 8601 UTC with millisecond resolution, e.g. ``2009-08-01T18:30:00.100Z``."""
-    t = start + datetime.timedelta(milliseconds=round(t_s * 1000.0))
-    text = t.strftime("%Y-%m-%dT%H:%M:%S")
-    return text + (f".{t.microsecond // 1000:03d}" if t.microsecond else "") + "Z"
 
 
 def start_time(start_utc_iso: str | None) -> datetime.datetime:

@@ -174,12 +174,13 @@ def test_a_refused_point_leaves_no_file(tmp_path):
 def test_track_times_are_kml_time_of_each_point():
     # The per-second memo of the track writer against kml_time itself, point by point:
     # naive and aware times, another zone than UTC, seconds repeated, a day changed.
-    from hil.groundstation.kml import _KmlClock, kml_time
+    from hil.groundstation.kml import kml_time
+    from hil.report.gpx import UtcText
     plus2 = datetime.timezone(datetime.timedelta(hours=2))
     t0 = datetime.datetime(2009, 8, 1, 23, 59, 58, 900000)
     times = [t0 + datetime.timedelta(milliseconds=ms) for ms in (0, 50, 100, 1100, 1100, 2100, 2101, 3000)]
     times += [t.replace(tzinfo=UTC) for t in times] + [t.replace(tzinfo=plus2) for t in times]
-    clock = _KmlClock()
+    clock = UtcText()
     assert [clock(t) for t in times] == [kml_time(t) for t in times]
 
 
