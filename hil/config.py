@@ -552,67 +552,61 @@ class _Window(msgspec.Struct, **_STRUCT):
     conflicts_by: ClassVar[tuple | None] = ()
 
 
-class GpsDropout(_Window, **_STRUCT):
-    """No fix for a while: no-fix sentences (quality 0, empty fields) or no bytes at all."""
+class _Span(_Window, **_STRUCT):
+    """A window from start_s to end_s (left out: to the end of the run); the kind's own
+    keys follow these two."""
 
     start_s: Annotated[float, _START]
     end_s: Annotated[float, _END] | None = None
+
+
+class GpsDropout(_Span, **_STRUCT):
+    """No fix for a while: no-fix sentences (quality 0, empty fields) or no bytes at all."""
+
     mode: Annotated[Literal["no-fix", "silence"], key("", "no-fix: sentences with empty fields; silence: nothing "
                                                       "sent.")] = "no-fix"
 
 
-class GpsGlitch(_Window, **_STRUCT):
+class GpsGlitch(_Span, **_STRUCT):
     """The reported position jumps by an offset for the window."""
 
-    start_s: Annotated[float, _START]
-    end_s: Annotated[float, _END] | None = None
     north_m: Annotated[float, key("m", "Offset north.", ge=-LOCAL_AREA_M, le=LOCAL_AREA_M, why=_LOCAL_WHY)] = 0.0
     east_m: Annotated[float, key("m", "Offset east.", ge=-LOCAL_AREA_M, le=LOCAL_AREA_M, why=_LOCAL_WHY)] = 0.0
     up_m: Annotated[float, key("m", "Offset up.", ge=-10000, le=10000, why="10 km either way")] = 0.0
 
 
-class GpsLatency(_Window, **_STRUCT):
+class GpsLatency(_Span, **_STRUCT):
     """Extra age of the reported fix, on top of [gps] latency_s."""
 
-    start_s: Annotated[float, _START]
-    end_s: Annotated[float, _END] | None = None
     extra_s: Annotated[float, key("s", "Added latency.", gt=0, lt=1, why="younger than the previous fix; "
                                   "the total of [gps] latency_s and overlapping windows too")] = 0.5
 
 
-class GpsNoise(_Window, **_STRUCT):
+class GpsNoise(_Span, **_STRUCT):
     """Extra position/velocity noise, on top of [gps]."""
 
-    start_s: Annotated[float, _START]
-    end_s: Annotated[float, _END] | None = None
     pos_m: Annotated[float, key("m", "Standard deviation of the added position noise, per axis.", ge=0, le=1000,
                                 why="as [gps] pos_noise_m")] = 0.0
     vel_mps: Annotated[float, key("m/s", "Standard deviation of the added velocity noise, per axis.", ge=0, le=20,
                                   why="as [gps] vel_noise_mps")] = 0.0
 
 
-class GpsSentenceSet(_Window, **_STRUCT):
+class GpsSentenceSet(_Span, **_STRUCT):
     """The receiver sends another sentence set (GSA and GSV overwrite the firmware's GGA buffer)."""
 
-    start_s: Annotated[float, _START]
-    end_s: Annotated[float, _END] | None = None
     sentences: Annotated[Literal["garmin-default"], key("", "garmin-default: the GPS 15L factory output set "
                                                         "(RMC, GGA, GSA, GSV, PGRME, VTG).")] = "garmin-default"
 
 
-class GpsTimeDecimals(_Window, **_STRUCT):
+class GpsTimeDecimals(_Span, **_STRUCT):
     """Time of fix written with decimals (hhmmss.ss), as a misconfigured receiver does."""
 
-    start_s: Annotated[float, _START]
-    end_s: Annotated[float, _END] | None = None
     decimals: Annotated[int, key("", "Decimals of the seconds.", ge=1, le=3)] = 2
 
 
-class GpsSatellites(_Window, **_STRUCT):
+class GpsSatellites(_Span, **_STRUCT):
     """Fewer or more satellites for the window: GSA, GSV and GGA change with them; under three, no fix."""
 
-    start_s: Annotated[float, _START]
-    end_s: Annotated[float, _END] | None = None
     num_sats: Annotated[int, key("", "Satellites used during the window.", ge=0, le=12)] = 4
     hdop: Annotated[float, key("", "HDOP during the window.", ge=0.5, le=99.9,
                                why="the GGA field's range in the GPS 15L specification (4.2.4)")] = 4.0
@@ -648,44 +642,36 @@ class UartGarbage(_Window, **_STRUCT):
                                                   "board.")] = "rx"
 
 
-class UartCut(_Window, **_STRUCT):
+class UartCut(_Span, **_STRUCT):
     """The uart0 wire is cut: bytes in the window are lost."""
 
     conflicts_by: ClassVar[tuple | None] = ("direction",)
-    start_s: Annotated[float, _START]
-    end_s: Annotated[float, _END] | None = None
     direction: Annotated[Literal["rx", "tx", "both"], key("", "rx (into the board), tx (out of the board) or "
                                                           "both.")] = "both"
 
 
-class IrBias(_Window, **_STRUCT):
+class IrBias(_Span, **_STRUCT):
     """A constant voltage added to one IR pair."""
 
     conflicts_by: ClassVar[tuple | None] = ("pair",)
-    start_s: Annotated[float, _START]
-    end_s: Annotated[float, _END] | None = None
     pair: Annotated[_Pair, key("", "IR pair.")] = "roll"
     bias_v: Annotated[float, key("V", "Added voltage.", ge=-ANALOG_RAIL_V, le=ANALOG_RAIL_V,
                                  why="the whole rail either way")] = 0.0
 
 
-class IrVmax(_Window, **_STRUCT):
+class IrVmax(_Span, **_STRUCT):
     """One IR pair has another Vmax than the firmware and copilot assume."""
 
     conflicts_by: ClassVar[tuple | None] = ("pair",)
-    start_s: Annotated[float, _START]
-    end_s: Annotated[float, _END] | None = None
     pair: Annotated[_Pair, key("", "IR pair.")] = "roll"
     vmax_v: Annotated[float, key("V", "Vmax of the pair during the window.", gt=0, le=ANALOG_RAIL_V,
                                  why="above the pair's [ir] voffset_v, at most the rail")] = 3.0
 
 
-class IrNoise(_Window, **_STRUCT):
+class IrNoise(_Span, **_STRUCT):
     """Extra noise on the IR pair voltages, on top of [ir] noise_v."""
 
     conflicts_by: ClassVar[tuple | None] = ("pair",)
-    start_s: Annotated[float, _START]
-    end_s: Annotated[float, _END] | None = None
     pair: Annotated[Literal["roll", "pitch", "vertical", "all"], key("", "IR pair, or all.")] = "all"
     noise_v: Annotated[float, key("V", "Standard deviation of the added noise.", ge=0, le=1,
                                   why="as [ir] noise_v")] = 0.0
@@ -701,11 +687,9 @@ class WindStep(_Window, **_STRUCT):
     down_mps: Annotated[float, _change("Change of the wind downwards.")] = 0.0
 
 
-class WindGust(_Window, **_STRUCT):
+class WindGust(_Span, **_STRUCT):
     """A 1-cosine gust over the window, peaking at its middle with these amplitudes."""
 
-    start_s: Annotated[float, _START]
-    end_s: Annotated[float, _END] | None = None
     north_mps: Annotated[float, _change("Peak gust towards north.")] = 0.0
     east_mps: Annotated[float, _change("Peak gust towards east.")] = 0.0
     down_mps: Annotated[float, _change("Peak gust downwards.")] = 0.0
@@ -726,24 +710,20 @@ def _pulse(doc: str, to: str) -> msgspec.Meta:
     return key("us", doc, ge=800, le=2200, why=_PULSE_WHY, to=to)
 
 
-class PilotSwitchGlitch(_Window, **_STRUCT):
+class PilotSwitchGlitch(_Span, **_STRUCT):
     """A noisy switch channel: in the window, each 20 ms frame's pulse is, with probability
     rate, a short one (width_us) instead of the switch's, as a receiver with a weak signal
     puts out (0: the pulse is missing)."""
 
-    start_s: Annotated[float, _START]
-    end_s: Annotated[float, _END] | None = None
     rate: Annotated[float, key("", "Probability that a frame's pulse is a glitch.", ge=0, le=1,
                                why="a probability")] = 0.1
     width_us: Annotated[float, key("us", "Width of a glitched pulse (0: no pulse in the frame).", ge=0, le=2200,
                                    why="from no pulse to the longest a receiver puts out")] = 1000.0
 
 
-class PilotOverride(_Window, **_STRUCT):
+class PilotOverride(_Span, **_STRUCT):
     """A time the safety pilot holds the transmitter switch off: the pilot flies (thesis 7.3)."""
 
-    start_s: Annotated[float, _START]
-    end_s: Annotated[float, _END] | None = None
 
 
 _DEMAND_WHY = ("the IR pairs follow eq. 4.1's sine only for modest angles (about +-45 deg, thesis 4.1): the FS-8 "
