@@ -98,59 +98,25 @@ def build() -> Path:
     ------
     ImportError
         numba is not installed.
+    RuntimeError
+        The compiled code would need more than the C math library.
     OSError
         No cache directory is writable.
     """
-    import llvmlite.binding as llvm
     import numba
     from numba import carray, cfunc, types
 
     from hil.dynamics import jit
 
     sizes = _sizes()
-    names = ["s", "c", "w", "k", "ir", "dac", "cp", "loop", "dt"]
-    n_in, n_loop = sum(sizes), sizes[7]
-    # numba builds a tuple of fixed length only from a literal: the wrapper is written
-    # out for these sizes.
-    lines = ["def segments(buf_p, counts_p, n_counts, out_p):",
-             f"    buf = carray(buf_p, ({n_in},))",
-             "    counts = carray(counts_p, (n_counts,))",
-             f"    out = carray(out_p, (n_counts * {_PER_STRETCH} + {n_loop},))"]
-    at = 0
-    for name, size in zip(names, sizes):
-        items = ", ".join(f"buf[{at + i}]" for i in range(size))
-        lines.append(f"    {name} = ({items},)" if name != "dt" else f"    dt = buf[{at}]")
-        at += size
-    lines += ["    for i in range(n_counts):",
-              "        s, c, loop = chain(s, c, w, k, ir, dac, cp, loop, dt, counts[i])",
-              *(f"        out[i * {_PER_STRETCH} + {j}] = s[{j}]" for j in range(12)),
-              *(f"        out[i * {_PER_STRETCH} + {12 + j}] = c[{j}]" for j in range(4)),
-              *(f"    out[n_counts * {_PER_STRETCH} + {j}] = loop[{j}]" for j in range(n_loop))]
     chain = jit._compile_chain(kernel.inner_steps, numba.njit(fastmath=False, error_model="numpy"))
     scope = {"carray": carray, "chain": chain}
-    exec(compile("\n".join(lines), "<hil.dynamics.native wrapper>", "exec"), scope)
+    exec(compile(_wrapper_source(sizes), "<hil.dynamics.native wrapper>", "exec"), scope)
     f64p, i64p = types.CPointer(types.float64), types.CPointer(types.int64)
     compiled = cfunc(types.void(f64p, i64p, types.int64, f64p), fastmath=False,
                      error_model="numpy")(scope["segments"])
-    llvm.initialize_native_target()
-    llvm.initialize_native_asmprinter()
-    module = llvm.parse_assembly(compiled.inspect_llvm())
-    # Keep numba's function itself, not the C wrapper around it: the wrapper's error path
-    # (never taken) needs numba's runtime. Without the wrapper, dead-code elimination
-    # leaves a module that calls nothing but the C math library.
     symbol = compiled.native_name.removeprefix("cfunc.")
-    module.get_function(compiled.native_name).linkage = "internal"
-    machine = llvm.Target.from_default_triple().create_target_machine(cpu="", features="", opt=3,
-                                                                      codemodel="jitdefault")
-    passes = llvm.create_new_module_pass_manager()
-    passes.add_global_dead_code_eliminate_pass()
-    passes.add_strip_dead_prototype_pass()
-    passes.run(module, llvm.create_pass_builder(machine, llvm.create_pipeline_tuning_options()))
-    outside = sorted({f.name for f in module.functions if f.is_declaration and not f.name.startswith("llvm.")}
-                     - _LIBM | {g.name for g in module.global_variables if g.is_declaration})
-    if outside or module.get_function(symbol).is_declaration:
-        raise RuntimeError(f"the compiled kernel needs more than the C math library: {outside}")
-    obj = machine.emit_object(module)
+    obj = _object_code(compiled.inspect_llvm(), compiled.native_name, symbol)
     header = {"format": FORMAT, "symbol": symbol, "sizes": sizes,
               "sha256": hashlib.sha256(obj).hexdigest()}
     data = _MAGIC + json.dumps(header).encode() + b"\n" + obj
@@ -166,6 +132,53 @@ def build() -> Path:
         except OSError as exc:
             errors.append(f"{d}: {exc.strerror or exc}")
     raise OSError("no writable cache directory for the compiled kernel: " + "; ".join(errors))
+
+
+def _wrapper_source(sizes: list[int]) -> str:
+    """Python source of ``segments(buf_p, counts_p, n_counts, out_p)``: the kernel's
+    tuples read from one float64 buffer, ``inner_steps`` run per stretch, the state and
+    controls after each and the loop state at the end written to another. numba builds
+    a tuple of fixed length only from a literal, so it is written out for these sizes."""
+    n_in, n_loop = sum(sizes), sizes[7]
+    lines = ["def segments(buf_p, counts_p, n_counts, out_p):",
+             f"    buf = carray(buf_p, ({n_in},))",
+             "    counts = carray(counts_p, (n_counts,))",
+             f"    out = carray(out_p, (n_counts * {_PER_STRETCH} + {n_loop},))"]
+    at = 0
+    for name, size in zip(["s", "c", "w", "k", "ir", "dac", "cp", "loop"], sizes):
+        lines.append(f"    {name} = ({', '.join(f'buf[{at + i}]' for i in range(size))},)")
+        at += size
+    lines += [f"    dt = buf[{at}]",
+              "    for i in range(n_counts):",
+              "        s, c, loop = chain(s, c, w, k, ir, dac, cp, loop, dt, counts[i])",
+              *(f"        out[i * {_PER_STRETCH} + {j}] = s[{j}]" for j in range(12)),
+              *(f"        out[i * {_PER_STRETCH} + {12 + j}] = c[{j}]" for j in range(4)),
+              *(f"    out[n_counts * {_PER_STRETCH} + {j}] = loop[{j}]" for j in range(n_loop))]
+    return "\n".join(lines)
+
+
+def _object_code(ir: str, wrapper: str, symbol: str) -> bytes:
+    """The object file of numba's function ``symbol`` from the LLVM IR of its ``cfunc``,
+    for the architecture's base instruction set."""
+    import llvmlite.binding as llvm
+    llvm.initialize_native_target()
+    llvm.initialize_native_asmprinter()
+    module = llvm.parse_assembly(ir)
+    # Keep numba's function itself, not the C wrapper around it: the wrapper's error path
+    # (never taken) needs numba's runtime. Without the wrapper, dead-code elimination
+    # leaves a module that calls nothing but the C math library.
+    module.get_function(wrapper).linkage = "internal"
+    machine = llvm.Target.from_default_triple().create_target_machine(cpu="", features="", opt=3,
+                                                                      codemodel="jitdefault")
+    passes = llvm.create_new_module_pass_manager()
+    passes.add_global_dead_code_eliminate_pass()
+    passes.add_strip_dead_prototype_pass()
+    passes.run(module, llvm.create_pass_builder(machine, llvm.create_pipeline_tuning_options()))
+    functions = {f.name for f in module.functions if f.is_declaration and not f.name.startswith("llvm.")}
+    outside = sorted((functions - _LIBM) | {g.name for g in module.global_variables if g.is_declaration})
+    if outside or module.get_function(symbol).is_declaration:
+        raise RuntimeError(f"the compiled kernel needs more than the C math library: {outside}")
+    return machine.emit_object(module)
 
 
 def _map(path: Path):
@@ -251,7 +264,8 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     try:
         path = build()
-    except (ImportError, OSError, RuntimeError) as exc:
+    except (ImportError, OSError, RuntimeError, AttributeError) as exc:
+        # (AttributeError: an llvmlite older than the pass manager this build uses.)
         print(f"hil.dynamics.native: no compiled kernel built ({exc}); runs use numba's "
               "or the Python kernel, with the same results", file=sys.stderr)
         return 1

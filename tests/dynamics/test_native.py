@@ -135,3 +135,26 @@ def test_the_command_builds_once_then_reports_the_entry(cache, monkeypatch, caps
     monkeypatch.setattr(native, "build", lambda: (_ for _ in ()).throw(OSError("read-only")))
     assert native.main(["--force"]) == 1
     assert "no compiled kernel built (read-only)" in capsys.readouterr().err
+
+
+def test_the_build_refuses_code_that_calls_more_than_the_math_library():
+    # The object is loaded with nothing but the process's C library to resolve against:
+    # a call to anything else (numba's runtime, say) must stop the build, not the run.
+    pytest.importorskip("llvmlite")
+    ir = """
+define i32 @kernel(double %x) {
+  %a = call double @sin(double %x)
+  %b = call double @CALLEE(double %a)
+  ret i32 0
+}
+define i32 @wrapper() {
+  %s = call i32 @kernel(double 1.0)
+  ret i32 %s
+}
+declare double @sin(double)
+declare double @CALLEE(double)
+"""
+    obj = native._object_code(ir.replace("CALLEE", "cos"), "wrapper", "kernel")
+    assert obj[:4] == b"\x7fELF" or not sys.platform.startswith("linux")
+    with pytest.raises(RuntimeError, match=r"more than the C math library: \['NRT_Free'\]"):
+        native._object_code(ir.replace("CALLEE", "NRT_Free"), "wrapper", "kernel")
