@@ -108,16 +108,15 @@ class LockStep:
     def wait_for(self, t_s: float) -> None:
         """Nothing to wait for: the board's time is what the loop says it is."""
 
-    def new_second(self) -> None:
-        # The second's held T and V lines go now, so that the board works through them
-        # while the loop makes the fix, not when its answer is due.
-        self.board.send_io_lines([])
-
     def queue(self, data: bytes) -> None:
         """A fix's bytes, as they are made. The board takes uart0 bytes only up to a
         barrier's count, so when no fault changes them on the way they go onto the pty
-        at once, in one write, and the barriers release them run by run."""
-        if self.write_ahead:
+        at once, in one write, and the barriers release them run by run. The last
+        second's held lines share the write of the first sentence's end; a second
+        without bytes sends them now, so that they never pile up over a silence."""
+        if not data:
+            self.board.send_io_lines([])
+        elif self.write_ahead:
             self.board.send_uart0(data)
 
     def due_runs(self, wire: "_Wire", tick: int) -> list:
@@ -185,9 +184,6 @@ class RealTime:
         if delay > 0:
             self.clock.sleep(delay)
         self.lateness_s.append(max(0.0, -delay))
-
-    def new_second(self) -> None:
-        pass
 
     def queue(self, data: bytes) -> None:
         pass
@@ -399,7 +395,6 @@ class Bench:
         bytes on the wire from tick ``b`` (boundary ``k``)."""
         pacing = self.pacing
         assert pacing is not None       # set by run()
-        pacing.new_second()
         if self._epoch is not None:
             self._end_epoch(self._epoch)
         epoch = self._epoch = EpochState(self.epochs_done, t_s)

@@ -155,6 +155,25 @@ def test_figures_of_merit_are_those_of_epochs_csv(default_run):
     assert default_run.passed and default_run.flight.epochs == 130
 
 
+def test_a_silent_second_still_sends_its_held_lines(tmp_path, monkeypatch):
+    """Held T and V lines go with the next sentence's end; when the receiver is silent
+    (no bytes for seconds) they go at the start of each second instead of piling up."""
+    from hil.link.pty_link import PtyLink
+    writes = []
+    original = PtyLink.write
+
+    def counting(self, data):
+        if self.name.split()[0] == "io":
+            writes.append(data)
+        original(self, data)
+    monkeypatch.setattr(PtyLink, "write", counting)
+    cfg = config("scenario.duration_s=10", 'faults.gps_dropout=[{start_s=3.0,end_s=8.0,mode="silence"}]')
+    run_bench(cfg, tmp_path / "run")
+    # Each write carries at most about a second of analog updates (ten V lines).
+    assert max(w.count(b"V ") for w in writes) <= 11
+    assert len(writes) >= 2 * 5 + 5      # five seconds with fixes, five silent ones
+
+
 def test_bytes_written_ahead_are_the_bytes_handed_over_run_by_run(tmp_path, monkeypatch):
     """With no fault on the wire a fix's bytes go onto the uart0 pty in one write, the
     barriers releasing them run by run; written at each run instead, every file is the
@@ -165,7 +184,8 @@ def test_bytes_written_ahead_are_the_bytes_handed_over_run_by_run(tmp_path, monk
     original = PtyLink.write
 
     def counting(self, data):
-        writes.append(self.name.split()[0])
+        if data != b"Q\n":             # the quit line at the end is not the loop's
+            writes.append(self.name.split()[0])
         original(self, data)
     monkeypatch.setattr(PtyLink, "write", counting)
     cfg = config("scenario.duration_s=10")
@@ -176,7 +196,8 @@ def test_bytes_written_ahead_are_the_bytes_handed_over_run_by_run(tmp_path, monk
     run_bench(cfg, tmp_path / "per-run")
     for name in ("uart0-rx.bin", "uart0-tx.bin", "io.log", "epochs.csv", "states.csv", "gps.nmea", "track.gpx"):
         assert (tmp_path / "ahead" / name).read_bytes() == (tmp_path / "per-run" / name).read_bytes(), name
-    # One uart0 write per fix; per fix at most three io writes (the second's held
-    # lines, the end of each of the two sentences), the boot and the end besides.
+    # One uart0 write per fix; per fix at most two io writes (the end of each of the
+    # two sentences, the first with the last second's held lines), the boot and the
+    # end besides.
     assert ahead.count("uart0") == 10 and writes.count("uart0") > 10
-    assert ahead.count("io") <= 3 * 10 + 3
+    assert ahead.count("io") <= 2 * 10 + 2
