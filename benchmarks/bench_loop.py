@@ -128,8 +128,15 @@ def main(argv=None) -> int:
     # "as run": the kernel a plain ``hil run`` of this flight picks in each tree.
     for label, env in (("as run", {}), ("compiled kernel", {"HIL_JIT": "1"}),
                        ("Python kernel", {"HIL_NO_JIT": "1"})):
+        # Interleaved as the other figures are: round by round, a process per tree that
+        # flies one run to warm up and then the measured one, so that each tree meets
+        # the same noise.
+        loops: dict[str, list] = {t.name: [] for t in trees}
+        for _ in range(n):
+            for tree in trees:
+                loops[tree.name] += tree.loop(1, args.sets, env)
         for tree in trees:
-            loop = tree.loop(n, args.sets, env)
+            loop = loops[tree.name]
             put(f"loop RTF, {label} (x, best / median)", tree, best_median([r[0] for r in loop], max))
             put(f"loop wall, {label} (s)", tree, best_median([r[1] for r in loop]))
             put(f"board CPU per epoch, {label} (ms)", tree, best_median([r[2] * 1e3 for r in loop]))
