@@ -9,7 +9,7 @@ object file for a generic CPU of this architecture and writes it to the cache.
 the import included) and returns ``(inner_steps, inner_segments)`` with the signatures
 and results, bit for bit, of the plain-Python kernels (tests/dynamics/test_native.py).
 
-Choices (docs/dynamics.md, "The compiled kernel"):
+Choices (docs/dynamics.md, "The compiled inner loop"):
 
 * **Key.** A cache entry is named after a digest of the kernels' source files, the tuple
   sizes, llvmlite's version and the machine: editing a kernel, or another llvmlite, means
@@ -48,7 +48,7 @@ FORMAT = 1
 _MAGIC = b"uav-hil-bench native kernel\n"
 #: Doubles per stretch in the output buffer: the state (12) and the controls (4).
 _PER_STRETCH = 16
-#: The math functions the object calls; everything else it names is on an error path.
+#: The C math functions the object may call; the build refuses any other outside symbol.
 _LIBM = frozenset({"sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sqrt", "exp",
                    "log", "pow", "fmod", "floor", "ceil", "hypot"})
 
