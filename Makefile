@@ -31,8 +31,8 @@ $(VENV)/.compiled: $(SOURCES) | $(BIN)/python
 	$(BIN)/python -m compileall -q hil firmware_model nmea
 	@touch $@
 
-# The airframe's compiled kernel as a native object (hil/dynamics/native.py): built in a
-# few seconds when the kernels change, then every run maps it in ~70 ms instead of
+# The airframe's compiled kernel as native code (hil/dynamics/native.py): built in a
+# few seconds when the kernels change, then every run loads it in milliseconds instead of
 # importing numba. Without it runs are as correct, only slower.
 $(VENV)/.kernel: $(SOURCES) $(VENV)/.installed-run
 	$(BIN)/python -m hil.dynamics.native || true

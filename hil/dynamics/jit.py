@@ -4,9 +4,10 @@
 pure-Python function itself; all give the same bits (tests/dynamics/test_kernel.py,
 test_native.py). The compiled code comes in two forms:
 
-* the **native object** (:mod:`hil.dynamics.native`): numba's machine code for the chain,
-  written once to a cache entry (``make`` builds it) and mapped by llvmlite alone, about
-  70 ms per process: a flight uses it from :data:`NATIVE_MIN_STEPS` steps on;
+* the **native code** (:mod:`hil.dynamics.native`): numba's machine code for the chain,
+  written once to a cache entry (``make`` builds it) and loaded without numba, a shared
+  library in a few milliseconds or an object llvmlite maps in about 70 ms: a flight uses
+  it from :data:`NATIVE_MIN_STEPS` steps on;
 * **numba** itself (``numba.njit(fastmath=False)``, from numba's own cache) where there is
   no native entry for these kernels: importing numba and loading its code costs a process
   about 0.3 s, earned back only over some 40,000 physics steps (:data:`MIN_STEPS`, 400 s
@@ -112,9 +113,9 @@ _segments_chain: Any = None
 
 #: Physics steps from which a run uses numba's compiled kernel (see the module docstring).
 MIN_STEPS = 40_000
-#: The same for the native object (:mod:`hil.dynamics.native`), which costs a process
-#: about 70 ms to load instead of 0.3 s: the Python kernel's 13 us a step more pay for
-#: it from some 5,000 steps (50 s of flight at 10 ms).
+#: The same for the native code (:mod:`hil.dynamics.native`), which costs a process at
+#: most about 70 ms to load instead of 0.3 s: the Python kernel's 13 us a step more pay
+#: for it from some 5,000 steps (50 s of flight at 10 ms).
 NATIVE_MIN_STEPS = 5_000
 
 _lock = threading.Lock()
@@ -123,7 +124,7 @@ _loader: threading.Thread | None = None
 
 
 def _load():
-    """(active, inner_steps, inner_segments): the native object if there is one for these
+    """(active, inner_steps, inner_segments): the native code if there is one for these
     kernels, else numba's, else the Python kernels."""
     if os.environ.get("HIL_NO_JIT"):
         return "python", kernel.inner_steps, kernel.inner_segments

@@ -1,12 +1,14 @@
-"""The compiled kernel as a native object file: made once by numba, loaded by llvmlite.
+"""The compiled kernel as native code: made once by numba, loaded without it.
 
 Importing numba and loading its cached code costs a process about 0.3 s; the machine code
 numba makes for the kernel chain needs none of numba to run. :func:`build` compiles
 :func:`hil.dynamics.kernel.inner_steps` and the kernels it calls as one C-callable function
 over flat float64 buffers (``numba.cfunc``, ``fastmath=False``), has LLVM emit it as an
-object file for a generic CPU of this architecture and writes it to the cache.
-:func:`load` maps that object into the process with llvmlite's MCJIT alone (about 70 ms,
-the import included) and returns ``(inner_steps, inner_segments)`` with the signatures
+object file for a generic CPU of this architecture and writes it to the cache; where a C
+compiler driver is there (``$CC`` or ``cc``) it also links the code into a shared library.
+:func:`load` opens that library with ``dlopen`` (a few milliseconds), or else maps the
+object with llvmlite's MCJIT (about 70 ms, the import included, and some 50 MB of LLVM
+in the resident set), and returns ``(inner_steps, inner_segments)`` with the signatures
 and results, bit for bit, of the plain-Python kernels (tests/dynamics/test_native.py).
 
 Choices (docs/dynamics.md, "The compiled inner loop"):
@@ -28,6 +30,9 @@ Choices (docs/dynamics.md, "The compiled inner loop"):
   exception-details pointer), which calls nothing but the C math library, so loading
   it needs none of numba and touches no process-wide symbol table. A non-zero status
   (not produced under the ``numpy`` error model) is treated like a non-finite result.
+* **Checked before loading.** The entry's header carries a SHA-256 of the object and of
+  the library: LLVM and ``dlopen`` may crash on damaged code rather than fail. A damaged
+  library falls back to the object.
 """
 from __future__ import annotations
 
@@ -37,7 +42,11 @@ import json
 import math
 import os
 import platform
+import shlex
+import shutil
+import subprocess
 import sys
+import tempfile
 from array import array
 from pathlib import Path
 
@@ -52,7 +61,7 @@ _PER_STRETCH = 16
 _LIBM = frozenset({"sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sqrt", "exp",
                    "log", "pow", "fmod", "floor", "ceil", "hypot"})
 
-_loaded: tuple | None = None      # (engine, function) once mapped: the engine owns the code
+_loaded: tuple | None = None      # (library or engine, function) once loaded: they own the code
 
 
 def _sizes() -> list[int]:
@@ -116,22 +125,56 @@ def build() -> Path:
     compiled = cfunc(types.void(f64p, i64p, types.int64, f64p), fastmath=False,
                      error_model="numpy")(scope["segments"])
     symbol = compiled.native_name.removeprefix("cfunc.")
-    obj = _object_code(compiled.inspect_llvm(), compiled.native_name, symbol)
+    ir = compiled.inspect_llvm()
+    obj = _object_code(ir, compiled.native_name, symbol)
     header = {"format": FORMAT, "symbol": symbol, "sizes": sizes,
               "sha256": hashlib.sha256(obj).hexdigest()}
-    data = _MAGIC + json.dumps(header).encode() + b"\n" + obj
-    name = f"kernel-{_key()}.o"
+    name = f"kernel-{_key()}"
     errors = []
     for d in cache_dirs():
         try:
             d.mkdir(parents=True, exist_ok=True)
-            tmp = d / f"{name}.{os.getpid()}.tmp"
-            tmp.write_bytes(data)
-            os.replace(tmp, d / name)       # a reader never sees half an entry
-            return d / name
+            library = _link_shared(_object_code(ir, compiled.native_name, symbol, pic=True))
+            if library is not None:
+                _write_atomic(d / f"{name}.so", library)
+                header["shared"] = {"file": f"{name}.so", "sha256": hashlib.sha256(library).hexdigest()}
+            # The entry last: it names the library only once the library is in place.
+            _write_atomic(d / f"{name}.o", _MAGIC + json.dumps(header).encode() + b"\n" + obj)
+            return d / f"{name}.o"
         except OSError as exc:
             errors.append(f"{d}: {exc.strerror or exc}")
     raise OSError("no writable cache directory for the compiled kernel: " + "; ".join(errors))
+
+
+def _write_atomic(path: Path, data: bytes) -> None:
+    """``data`` into ``path``, written aside and renamed: a reader never sees half a file."""
+    tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+    tmp.write_bytes(data)
+    os.replace(tmp, path)
+
+
+def _linker() -> list[str] | None:
+    """The C compiler driver that links shared libraries here (``$CC``, else ``cc``), or None."""
+    cc = shlex.split(os.environ.get("CC", "")) or ["cc"]
+    return cc if shutil.which(cc[0]) else None
+
+
+def _link_shared(pic_object: bytes) -> bytes | None:
+    """The position-independent object linked into a shared library, which a process
+    loads with ``dlopen`` in about a millisecond, without llvmlite; None where there is
+    no C toolchain or it fails (the object itself is then mapped with llvmlite)."""
+    cc = _linker()
+    if cc is None:
+        return None
+    with tempfile.TemporaryDirectory() as tmp:
+        obj, lib = Path(tmp) / "kernel.o", Path(tmp) / "kernel.so"
+        obj.write_bytes(pic_object)
+        try:
+            done = subprocess.run([*cc, "-shared", "-o", str(lib), str(obj), "-lm"],
+                                  capture_output=True, timeout=120)
+        except (OSError, subprocess.TimeoutExpired):
+            return None
+        return lib.read_bytes() if done.returncode == 0 and lib.is_file() else None
 
 
 def _wrapper_source(sizes: list[int]) -> str:
@@ -157,9 +200,10 @@ def _wrapper_source(sizes: list[int]) -> str:
     return "\n".join(lines)
 
 
-def _object_code(ir: str, wrapper: str, symbol: str) -> bytes:
+def _object_code(ir: str, wrapper: str, symbol: str, pic: bool = False) -> bytes:
     """The object file of numba's function ``symbol`` from the LLVM IR of its ``cfunc``,
-    for the architecture's base instruction set."""
+    for the architecture's base instruction set: for MCJIT, or (``pic``) for a shared
+    library."""
     import llvmlite.binding as llvm
     llvm.initialize_native_target()
     llvm.initialize_native_asmprinter()
@@ -168,8 +212,9 @@ def _object_code(ir: str, wrapper: str, symbol: str) -> bytes:
     # (never taken) needs numba's runtime. Without the wrapper, dead-code elimination
     # leaves a module that calls nothing but the C math library.
     module.get_function(wrapper).linkage = "internal"
-    machine = llvm.Target.from_default_triple().create_target_machine(cpu="", features="", opt=3,
-                                                                      codemodel="jitdefault")
+    machine = llvm.Target.from_default_triple().create_target_machine(
+        cpu="", features="", opt=3, reloc="pic" if pic else "default",
+        codemodel="default" if pic else "jitdefault")
     passes = llvm.create_new_module_pass_manager()
     passes.add_global_dead_code_eliminate_pass()
     passes.add_strip_dead_prototype_pass()
@@ -184,15 +229,32 @@ def _object_code(ir: str, wrapper: str, symbol: str) -> bytes:
 def _map(path: Path):
     """The kernel's C function from the entry at ``path``; None if the entry is unusable."""
     global _loaded
-    import llvmlite.binding as llvm
     raw = path.read_bytes()
     if not raw.startswith(_MAGIC):
         return None
     head, _, obj = raw[len(_MAGIC):].partition(b"\n")
     header = json.loads(head)
-    if (header.get("format") != FORMAT or header.get("sizes") != _sizes()
-            or header.get("sha256") != hashlib.sha256(obj).hexdigest()):
+    if header.get("format") != FORMAT or header.get("sizes") != _sizes():
+        return None
+    # numba's own calling convention: a status (0: returned), then a pointer for the
+    # result (None here) and one for exception details (unused: see the module docstring).
+    ptr = ctypes.c_void_p
+    signature = ctypes.CFUNCTYPE(ctypes.c_int32, ptr, ptr, ptr, ptr, ctypes.c_int64, ptr)
+    shared = header.get("shared")
+    if shared is not None:
+        library_path = path.with_name(shared["file"])
+        try:
+            ok = hashlib.sha256(library_path.read_bytes()).hexdigest() == shared["sha256"]
+        except OSError:
+            ok = False
+        if ok:                    # checked first: a damaged library could crash dlopen
+            library = ctypes.CDLL(str(library_path))
+            function = signature((header["symbol"], library))
+            _loaded = (library, function)
+            return function
+    if header.get("sha256") != hashlib.sha256(obj).hexdigest():
         return None               # LLVM would crash on a damaged object: checked first
+    import llvmlite.binding as llvm
     llvm.initialize_native_target()
     llvm.initialize_native_asmprinter()
     machine = llvm.Target.from_default_triple().create_target_machine(codemodel="jitdefault")
@@ -202,10 +264,7 @@ def _map(path: Path):
     address = engine.get_function_address(header["symbol"])
     if not address:
         return None
-    # numba's own calling convention: a status (0: returned), then a pointer for the
-    # result (None here) and one for exception details (unused: see the module docstring).
-    ptr = ctypes.c_void_p
-    function = ctypes.CFUNCTYPE(ctypes.c_int32, ptr, ptr, ptr, ptr, ctypes.c_int64, ptr)(address)
+    function = signature(address)
     _loaded = (engine, function)
     return function
 

@@ -33,7 +33,7 @@ def warm_up() -> None:
 
 
 def _kernel_loads_fast() -> bool:
-    """Whether the compiled kernel is a native object (70 ms to map), not numba (0.5 s)."""
+    """Whether the compiled kernel is native code (at most 70 ms to load), not numba (0.5 s)."""
     from hil.dynamics import native
     return native.entry_path() is not None
 
@@ -102,7 +102,7 @@ class LocalPool(Executor):
         pending = deque(dict(t, attempt=1) for t in tasks)
         n_slots = min(self.workers, len(pending))
         # Forked workers inherit what the parent has loaded. So the parent loads the
-        # compiled kernel once: a native object at once, numba in a thread while one
+        # compiled kernel once: native code at once, numba in a thread while one
         # cold worker flies the first run with the Python kernel; the other workers are
         # forked warm when it is loaded, and the cold one is replaced by a warm one
         # after its run. (Spawned workers inherit nothing: each warms itself.)

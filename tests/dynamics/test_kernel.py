@@ -154,7 +154,7 @@ def test_chain_discovery_reaches_every_kernel():
 @pytest.fixture(scope="module")
 def numba_kernels():
     """numba's compiled (inner_steps, inner_segments), whatever a run would pick (the
-    native object, tests/dynamics/test_native.py, comes first where it is built)."""
+    native code, tests/dynamics/test_native.py, comes first where it is built)."""
     active, steps, segments = jit._load_numba()
     if active != "numba":
         pytest.skip("numba not installed")
@@ -200,7 +200,7 @@ def test_the_compiled_kernel_only_for_flights_that_repay_its_loading(monkeypatch
         monkeypatch.delenv(name, raising=False)
     monkeypatch.setattr(jit, "_loaded", None)
     from hil.dynamics import native
-    # Without a native object: numba, from MIN_STEPS on.
+    # Without native code: numba, from MIN_STEPS on.
     monkeypatch.setattr(native, "entry_path", lambda: None)
     assert jit.kernel_for(jit.MIN_STEPS - 1) is kernel.inner_steps
     assert jit.wants_compiled(jit.MIN_STEPS) and jit.wants_compiled(None)

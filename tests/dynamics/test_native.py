@@ -1,4 +1,4 @@
-"""The native object of the compiled kernel (hil/dynamics/native.py): built here into a
+"""The native code of the compiled kernel (hil/dynamics/native.py): built here into a
 cache of the test's own, loaded without numba, and bit for bit the Python kernel.
 
 Every comparison is exact (==), as in test_kernel.py: the object is numba's machine code
@@ -20,32 +20,46 @@ pytest.importorskip("numba")
 REPO = Path(__file__).resolve().parents[2]
 
 
-@pytest.fixture(scope="module")
-def cache(tmp_path_factory):
-    """A cache directory holding an entry built for these kernels; the process maps it
-    anew (not an entry ``make`` built)."""
-    root = tmp_path_factory.mktemp("xdg")
+@pytest.fixture(scope="module", params=["shared", "object"])
+def cache(request, tmp_path_factory):
+    """A cache directory holding an entry built for these kernels, in either form: with
+    the shared library a C toolchain links (loaded with dlopen), or the object alone
+    (mapped with llvmlite). The process loads it anew (not an entry ``make`` built)."""
+    form = request.param
+    if form == "shared" and native._linker() is None:
+        pytest.skip("no C compiler to link the shared library with")
+    root = tmp_path_factory.mktemp(f"xdg-{form}")
     user = root / "uav-hil-bench"
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(native, "cache_dirs", lambda: [user])
         mp.setattr(native, "_loaded", None)
+        if form == "object":
+            mp.setattr(native, "_linker", lambda: None)
         path = native.build()
-        yield root, path
+        yield root, path, form
+
+
+def loaded_form() -> str:
+    """What the process runs the kernel from: "shared" (dlopen) or "object" (llvmlite)."""
+    import ctypes
+    return "shared" if isinstance(native._loaded[0], ctypes.CDLL) else "object"
 
 
 @pytest.fixture()
 def kernels(cache):
     loaded = native.load()
     assert loaded is not None
+    assert loaded_form() == cache[2]
     return loaded
 
 
 def test_the_entry_is_written_where_asked_and_named_after_its_key(cache):
-    root, path = cache
+    root, path, form = cache
     assert path.parent == root / "uav-hil-bench"
     assert path.name == f"kernel-{native._key()}.o"
     assert native.entry_path() == path
     assert path.read_bytes().startswith(native._MAGIC)
+    assert path.with_suffix(".so").is_file() == (form == "shared")
 
 
 @pytest.mark.parametrize("case, n", [(TURN_CLIMB, 6000), (SATURATED, 150), (TURN_CLIMB, 0)])
@@ -85,7 +99,7 @@ def test_an_entry_for_other_kernels_is_not_used(cache, monkeypatch):
 
 @pytest.mark.parametrize("damage", ["magic", "sizes", "format", "truncated"])
 def test_a_damaged_or_foreign_entry_is_refused(cache, tmp_path, monkeypatch, damage):
-    _, good = cache
+    _, good, _ = cache
     raw = good.read_bytes()
     head, _, obj = raw[len(native._MAGIC):].partition(b"\n")
     header = json.loads(head)
@@ -102,6 +116,22 @@ def test_a_damaged_or_foreign_entry_is_refused(cache, tmp_path, monkeypatch, dam
     assert native.load() is None
 
 
+def test_a_damaged_shared_library_falls_back_to_the_object(cache, tmp_path, monkeypatch):
+    # dlopen of a damaged library could crash the process: its checksum is checked
+    # first, and the object beside it is mapped instead, with the same bits.
+    _, good, form = cache
+    if form != "shared":
+        pytest.skip("no shared library in this form")
+    (tmp_path / good.name).write_bytes(good.read_bytes())
+    library = good.with_suffix(".so").read_bytes()
+    (tmp_path / good.with_suffix(".so").name).write_bytes(library[:-100] + b"\0" * 100)
+    monkeypatch.setattr(native, "cache_dirs", lambda: [tmp_path])
+    monkeypatch.setattr(native, "_loaded", None)
+    steps, _ = native.load()
+    assert loaded_form() == "object"
+    assert steps(*TURN_CLIMB.kernel_args(300)) == kernel.inner_steps(*TURN_CLIMB.kernel_args(300))
+
+
 def test_no_entry_leaves_numba_or_python(monkeypatch, tmp_path):
     monkeypatch.setattr(native, "cache_dirs", lambda: [tmp_path / "none"])
     assert native.entry_path() is None
@@ -109,27 +139,29 @@ def test_no_entry_leaves_numba_or_python(monkeypatch, tmp_path):
 
 
 def test_a_fresh_process_loads_it_without_numba(cache):
-    # What a run gets: the entry mapped by llvmlite alone, numba never imported, and the
-    # kernel a flight of 5,000 steps picks is that one.
-    root, _ = cache
+    # What a run gets: the entry loaded without numba (and, as a shared library, without
+    # llvmlite's LLVM), and the kernel a flight of 5,000 steps picks is that one.
+    root, _, form = cache
     code = f"""
 import json, sys
-from hil.dynamics import jit, kernel
+from pathlib import Path
+from hil.dynamics import jit, kernel, native
+native.cache_dirs = lambda: [Path({str(root / "uav-hil-bench")!r})]   # not the one make built
 from tests.dynamics.test_kernel import TURN_CLIMB
 steps = jit.kernel_for({jit.NATIVE_MIN_STEPS})
 same = steps(*TURN_CLIMB.kernel_args(2000)) == kernel.inner_steps(*TURN_CLIMB.kernel_args(2000))
-print(json.dumps([jit.ACTIVE, "numba" in sys.modules, same]))
+print(json.dumps([jit.ACTIVE, "numba" in sys.modules, "llvmlite.binding" in sys.modules, same]))
 """
-    env = dict(os.environ, XDG_CACHE_HOME=str(root))
+    env = dict(os.environ)
     env.pop("HIL_NO_JIT", None)
     env.pop("HIL_JIT", None)
     out = subprocess.run([sys.executable, "-c", code], cwd=REPO, env=env, capture_output=True,
                          text=True, timeout=120, check=True).stdout
-    assert json.loads(out) == ["native", False, True]
+    assert json.loads(out) == ["native", False, form == "object", True]
 
 
 def test_the_command_builds_once_then_reports_the_entry(cache, monkeypatch, capsys):
-    _, path = cache
+    _, path, _ = cache
     assert native.main([]) == 0
     assert f"{path} (up to date)" in capsys.readouterr().out
     monkeypatch.setattr(native, "build", lambda: (_ for _ in ()).throw(OSError("read-only")))
@@ -158,3 +190,17 @@ declare double @CALLEE(double)
     assert obj[:4] == b"\x7fELF" or not sys.platform.startswith("linux")
     with pytest.raises(RuntimeError, match=r"more than the C math library: \['NRT_Free'\]"):
         native._object_code(ir.replace("CALLEE", "NRT_Free"), "wrapper", "kernel")
+
+
+def test_a_failing_linker_leaves_the_object_alone(tmp_path, monkeypatch):
+    # A toolchain that is there but cannot link: the entry is written without a
+    # library, and llvmlite maps the object.
+    monkeypatch.setattr(native, "cache_dirs", lambda: [tmp_path])
+    monkeypatch.setattr(native, "_linker", lambda: ["false"])
+    monkeypatch.setattr(native, "_loaded", None)
+    path = native.build()
+    assert not path.with_suffix(".so").exists()
+    assert "shared" not in json.loads(path.read_bytes()[len(native._MAGIC):].partition(b"\n")[0])
+    steps, _ = native.load()
+    assert loaded_form() == "object"
+    assert steps(*SATURATED.kernel_args(50)) == kernel.inner_steps(*SATURATED.kernel_args(50))
