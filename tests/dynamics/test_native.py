@@ -120,8 +120,10 @@ def test_a_damaged_shared_library_falls_back_to_the_object(cache, tmp_path, monk
     # dlopen of a damaged library could crash the process: its checksum is checked
     # first, and the object beside it is mapped instead, with the same bits.
     _, good, form = cache
+    header = json.loads(good.read_bytes()[len(native._MAGIC):].partition(b"\n")[0])
     if form != "shared":
-        pytest.skip("no shared library in this form")
+        assert "shared" not in header     # nothing to damage: the entry names no library
+        return
     (tmp_path / good.name).write_bytes(good.read_bytes())
     library = good.with_suffix(".so").read_bytes()
     (tmp_path / good.with_suffix(".so").name).write_bytes(library[:-100] + b"\0" * 100)
