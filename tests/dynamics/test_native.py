@@ -36,6 +36,8 @@ def cache(request, tmp_path_factory):
         if form == "object":
             mp.setattr(native, "_linker", lambda: None)
         path = native.build()
+        if form == "shared" and not path.with_suffix(".so").is_file():
+            pytest.skip("the C compiler here could not link a shared library")
         yield root, path, form
 
 
