@@ -130,14 +130,15 @@ def build() -> Path:
     header = {"format": FORMAT, "symbol": symbol, "sizes": sizes,
               "sha256": hashlib.sha256(obj).hexdigest()}
     name = f"kernel-{_key()}"
+    library = _link_shared(_object_code(ir, compiled.native_name, symbol, pic=True))
+    if library is not None:
+        header["shared"] = {"file": f"{name}.so", "sha256": hashlib.sha256(library).hexdigest()}
     errors = []
     for d in cache_dirs():
         try:
             d.mkdir(parents=True, exist_ok=True)
-            library = _link_shared(_object_code(ir, compiled.native_name, symbol, pic=True))
             if library is not None:
                 _write_atomic(d / f"{name}.so", library)
-                header["shared"] = {"file": f"{name}.so", "sha256": hashlib.sha256(library).hexdigest()}
             # The entry last: it names the library only once the library is in place.
             _write_atomic(d / f"{name}.o", _MAGIC + json.dumps(header).encode() + b"\n" + obj)
             return d / f"{name}.o"
