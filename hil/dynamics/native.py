@@ -317,8 +317,14 @@ def load() -> tuple | None:
 def main(argv: list[str] | None = None) -> int:
     """``python -m hil.dynamics.native [--force]``: build the cache entry for these kernels
     unless it is there already (``make`` runs this); 1 if it cannot be built."""
-    args = sys.argv[1:] if argv is None else argv
-    path = None if "--force" in args else entry_path()
+    import argparse
+    parser = argparse.ArgumentParser(
+        prog="python -m hil.dynamics.native",
+        description="Build the airframe kernel's native code for this checkout (make runs this); "
+                    "nothing to do when the entry for these kernels is there already.")
+    parser.add_argument("--force", action="store_true", help="build it again even if it is there")
+    args = parser.parse_args(argv)
+    path = None if args.force else entry_path()
     if path is not None:
         print(f"compiled kernel: {path} (up to date)")
         return 0

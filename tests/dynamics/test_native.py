@@ -208,3 +208,10 @@ def test_a_failing_linker_leaves_the_object_alone(tmp_path, monkeypatch):
     steps, _ = native.load()
     assert loaded_form() == "object"
     assert steps(*SATURATED.kernel_args(50)) == kernel.inner_steps(*SATURATED.kernel_args(50))
+
+
+def test_the_command_refuses_what_it_does_not_know(capsys):
+    with pytest.raises(SystemExit) as stop:
+        native.main(["--bogus"])
+    assert stop.value.code == 2
+    assert "unrecognized arguments: --bogus" in capsys.readouterr().err
