@@ -235,17 +235,18 @@ def _map(path: Path):
         return None
     head, _, obj = raw[len(_MAGIC):].partition(b"\n")
     header = json.loads(head)
-    if header.get("format") != FORMAT or header.get("sizes") != _sizes():
-        return None
+    if (not isinstance(header, dict) or header.get("format") != FORMAT
+            or header.get("sizes") != _sizes() or not isinstance(header.get("symbol"), str)):
+        return None               # not an entry this code wrote
     # numba's own calling convention: a status (0: returned), then a pointer for the
     # result (None here) and one for exception details (unused: see the module docstring).
     ptr = ctypes.c_void_p
     signature = ctypes.CFUNCTYPE(ctypes.c_int32, ptr, ptr, ptr, ptr, ctypes.c_int64, ptr)
     shared = header.get("shared")
-    if shared is not None:
+    if isinstance(shared, dict) and isinstance(shared.get("file"), str):
         library_path = path.with_name(shared["file"])
         try:
-            ok = hashlib.sha256(library_path.read_bytes()).hexdigest() == shared["sha256"]
+            ok = hashlib.sha256(library_path.read_bytes()).hexdigest() == shared.get("sha256")
         except OSError:
             ok = False
         if ok:                    # checked first: a damaged library could crash dlopen

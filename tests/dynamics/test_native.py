@@ -99,7 +99,8 @@ def test_an_entry_for_other_kernels_is_not_used(cache, monkeypatch):
     assert native.load() is None
 
 
-@pytest.mark.parametrize("damage", ["magic", "sizes", "format", "truncated"])
+@pytest.mark.parametrize("damage", ["magic", "sizes", "format", "truncated", "header-list", "no-symbol",
+                                    "shared-not-a-table"])
 def test_a_damaged_or_foreign_entry_is_refused(cache, tmp_path, monkeypatch, damage):
     _, good, _ = cache
     raw = good.read_bytes()
@@ -109,6 +110,15 @@ def test_a_damaged_or_foreign_entry_is_refused(cache, tmp_path, monkeypatch, dam
         raw = b"something else\n" + raw[len(native._MAGIC):]
     elif damage == "truncated":
         raw = raw[:len(native._MAGIC) + len(head) + 1 + len(obj) // 3]
+    elif damage == "header-list":
+        raw = native._MAGIC + b"[1, 2]\n" + obj
+    elif damage == "no-symbol":
+        del header["symbol"]
+        raw = native._MAGIC + json.dumps(header).encode() + b"\n" + obj
+    elif damage == "shared-not-a-table":
+        # and the object damaged too, so that nothing is left to load
+        header["shared"], header["sha256"] = "kernel.so", "0" * 64
+        raw = native._MAGIC + json.dumps(header).encode() + b"\n" + obj
     else:
         header["sizes" if damage == "sizes" else "format"] = [1] if damage == "sizes" else 99
         raw = native._MAGIC + json.dumps(header).encode() + b"\n" + obj
