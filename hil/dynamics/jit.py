@@ -118,6 +118,9 @@ MIN_STEPS = 40_000
 #: for it from some 5,000 steps (50 s of flight at 10 ms).
 NATIVE_MIN_STEPS = 5_000
 
+#: What :func:`_load` gives without a compiled kernel: (active, inner_steps, inner_segments).
+_PYTHON = ("python", kernel.inner_steps, kernel.inner_segments)
+
 _lock = threading.Lock()
 _loaded: tuple | None = None          # (active, inner_steps, inner_segments) once decided
 _loader: threading.Thread | None = None
@@ -127,7 +130,7 @@ def _load():
     """(active, inner_steps, inner_segments): the native code if there is one for these
     kernels, else numba's, else the Python kernels."""
     if os.environ.get("HIL_NO_JIT"):
-        return "python", kernel.inner_steps, kernel.inner_segments
+        return _PYTHON
     from hil.dynamics import native
     kernels = native.load()
     if kernels is not None:
@@ -142,7 +145,7 @@ def _load_numba():
         import numba
         import numpy as np
     except ImportError:
-        return "python", kernel.inner_steps, kernel.inner_segments
+        return _PYTHON
     njit = numba.njit(fastmath=False)
     done: dict = {}
     _chain = _compile_chain(kernel.inner_steps, njit, done)
@@ -220,7 +223,7 @@ def kernels_for(n_steps: int | None = None) -> tuple:
     compiled or both Python (see :func:`kernel_for`)."""
     if wants_compiled(n_steps):
         return _compiled()[1:]
-    return kernel.inner_steps, kernel.inner_segments
+    return _PYTHON[1:]
 
 
 def __getattr__(name):
