@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Iterator, Sequence
 
-from hil.report.gpx import UtcText, utc_text
+from hil.report.gpx import UtcClock, UtcText, utc_text
 from hil.telemetry import Record, SECONDS_PER_DAY, TelemetryDecoder
 
 KML_NS = "http://www.opengis.net/kml/2.2"
@@ -107,7 +107,8 @@ def write_kml(path: str | Path, *, name: str, tracks: Iterable[tuple[str, str, I
             for track_name, style_id, points in tracks:
                 out.write(f"<Placemark>{_element('name', track_name)}{_element('styleUrl', '#' + style_id)}"
                           f"<gx:Track><altitudeMode>absolute</altitudeMode>")
-                _write_track(out, track_name, points, path.parent)
+                rows = points.rows if isinstance(points, _TimedRows) else _timed_rows(points)
+                _write_track(out, track_name, rows, path.parent)
                 out.write("</gx:Track></Placemark>")
             marks = []
             for i, (lat, lon, wname) in enumerate(waypoints):
@@ -130,14 +131,27 @@ def write_kml(path: str | Path, *, name: str, tracks: Iterable[tuple[str, str, I
     os.replace(tmp, path)
 
 
-def _write_track(out, track_name: str, points: Iterable[TrackPoint], scratch_dir: Path) -> None:
+class _TimedRows:
+    """A track's points as ``(time text, lat_deg, lon_deg, alt_msl_m)`` rows, the time
+    already formatted (the truth track of a run: no datetime per point)."""
+
+    def __init__(self, rows: Iterable[tuple[str, float, float, float]]):
+        self.rows = rows
+
+
+def _timed_rows(points: Iterable[TrackPoint]) -> Iterator[tuple[str, float, float, float]]:
+    when_text = UtcText()
+    for p in points:
+        yield when_text(p.when), p.lat_deg, p.lon_deg, p.alt_msl_m
+
+
+def _write_track(out, track_name: str, rows: Iterable[tuple[str, float, float, float]],
+                 scratch_dir: Path) -> None:
     """A gx:Track's ``<when>`` elements, then its ``<gx:coord>`` ("lon lat alt") ones."""
     isfinite = math.isfinite
-    when_text = UtcText()
     with tempfile.TemporaryFile("w+", encoding="utf-8", dir=scratch_dir) as coords:
         whens, lines, i = [], [], 0
-        for p in points:
-            lat, lon, alt = p.lat_deg, p.lon_deg, p.alt_msl_m
+        for when, lat, lon, alt in rows:
             if not (isfinite(lat) and isfinite(lon)):
                 continue
             if not (abs(lat) <= 90.0 and abs(lon) <= 180.0):
@@ -145,16 +159,20 @@ def _write_track(out, track_name: str, points: Iterable[TrackPoint], scratch_dir
             i += 1
             if not isfinite(alt):
                 alt = 0.0
-            whens.append(f"<when>{when_text(p.when)}</when>")
-            lines.append(f"<gx:coord>{lon:.9f} {lat:.9f} {alt:.4f}</gx:coord>")
+            whens.append(when)
+            lines.append("%.9f %.9f %.4f" % (lon, lat, alt))
             if len(whens) >= 1000:
-                out.write("".join(whens))
-                coords.write("".join(lines))
+                _write_chunk(out, coords, whens, lines)
                 whens, lines = [], []
-        out.write("".join(whens))
-        coords.write("".join(lines))
+        _write_chunk(out, coords, whens, lines)
         coords.seek(0)
         shutil.copyfileobj(coords, out)
+
+
+def _write_chunk(out, coords, whens: list, lines: list) -> None:
+    if whens:
+        out.write("<when>" + "</when><when>".join(whens) + "</when>")
+        coords.write("<gx:coord>" + "</gx:coord><gx:coord>".join(lines) + "</gx:coord>")
 
 
 def telemetry_points(records: Iterable[Record], date: datetime.date) -> list[TrackPoint]:
@@ -187,6 +205,12 @@ def truth_points(states_csv: str | Path, start_utc: datetime.datetime) -> list[T
 
 
 def _truth_points(states_csv: str | Path, start_utc: datetime.datetime) -> Iterator[TrackPoint]:
+    for when, t_s, lat, lon, alt in _truth_rows(states_csv):
+        yield TrackPoint(start_utc + datetime.timedelta(milliseconds=when), lat, lon, alt)
+
+
+def _truth_rows(states_csv: str | Path) -> Iterator[tuple[int, float, float, float, float]]:
+    """``(t in whole ms, t_s, lat_deg, lon_deg, alt_msl_m)`` of each usable row."""
     try:
         fh = open(states_csv, newline="", errors="replace")
     except OSError:
@@ -194,9 +218,9 @@ def _truth_points(states_csv: str | Path, start_utc: datetime.datetime) -> Itera
     with fh:
         lines = (line for line in fh if line.endswith("\n"))     # a cut last line is left out
         # Read as csv.DictReader would (blank lines skipped, the last of repeated column
-        # names counts, a short row lacks its last columns), by column index.
-        rows = csv.reader(lines)
-        header = next(rows, None)
+        # names counts, a short row lacks its last columns), by column index. The loop
+        # writes no quotes: a line without one is split as it is, faster than csv parses it.
+        header = next(csv.reader(lines), None)
         if header is None:
             return
         index = {name: i for i, name in enumerate(header)}
@@ -204,17 +228,30 @@ def _truth_points(states_csv: str | Path, start_utc: datetime.datetime) -> Itera
             return
         i_t, i_lat, i_lon, i_alt = index["t_s"], index["lat_deg"], index["lon_deg"], index.get("alt_msl_m")
         need = max(i_t, i_lat, i_lon) + 1
-        isfinite, timedelta = math.isfinite, datetime.timedelta
-        for row in rows:
+        isfinite, nan = math.isfinite, math.nan
+        for line in lines:
+            if '"' in line:
+                row = next(csv.reader([line]), [])
+            else:
+                row = line.rstrip("\r\n").split(",")
             if len(row) < need:
                 continue
             try:
                 t, lat, lon = float(row[i_t]), float(row[i_lat]), float(row[i_lon])
-                alt = float(row[i_alt] or "nan") if i_alt is not None and i_alt < len(row) else math.nan
+                alt = float(row[i_alt] or "nan") if i_alt is not None and i_alt < len(row) else nan
             except ValueError:
                 continue
             if isfinite(t):
-                yield TrackPoint(start_utc + timedelta(milliseconds=round(t * 1000.0)), lat, lon, alt)
+                yield round(t * 1000.0), t, lat, lon, alt
+
+
+def _truth_track(states_csv: str | Path, start_utc: datetime.datetime) -> _TimedRows:
+    """The truth track of ``states.csv`` as timed rows: the time text of ``start_utc``
+    plus each row's whole milliseconds, as :func:`utc_text` writes it."""
+    if start_utc.tzinfo is not None:
+        start_utc = start_utc.astimezone(datetime.timezone.utc).replace(tzinfo=None)
+    clock = UtcClock(start_utc)
+    return _TimedRows((clock(t_s), lat, lon, alt) for _, t_s, lat, lon, alt in _truth_rows(states_csv))
 
 
 def _grouped_waypoints(points: list[tuple[float, float]]) -> list[tuple[float, float, str]]:
@@ -234,7 +271,7 @@ def write_flight_kml(path: str | Path, records: Iterable[Record], date: datetime
     """
     tracks = []
     if context is not None and context.start_utc is not None and run_dir is not None:
-        tracks.append(("truth (flown)", "truth", _truth_points(Path(run_dir) / "states.csv", context.start_utc)))
+        tracks.append(("truth (flown)", "truth", _truth_track(Path(run_dir) / "states.csv", context.start_utc)))
     tracks.append(("telemetry", "telemetry", _telemetry_points(records, date)))
     wps = list(context.waypoints_lat_lon) if context is not None else []
     write_kml(path, name=name, tracks=tracks, waypoints=_grouped_waypoints(wps), planned_path=wps,

@@ -192,7 +192,8 @@ def test_truth_rows_are_read_as_dictreader_reads_them(tmp_path):
 
     from hil.groundstation.kml import truth_points
     text = ("t_s,lat_deg,x,lon_deg,alt_msl_m,lat_deg\n0.0,1.0,9,2.0,3.0,4.0\n\n0.1,1.1,9,2.1\n"
-            "0.2,1.2,9,2.2,,4.2\n0.3,bad,9,2.3,3.3,4.3\n0.4,1.4,9\nnan,1,9,2,3,4\n0.5,1.5,9,2.5,3.5,4.5,extra\n")
+            "0.2,1.2,9,2.2,,4.2\n0.3,bad,9,2.3,3.3,4.3\n0.4,1.4,9\nnan,1,9,2,3,4\n0.5,1.5,9,2.5,3.5,4.5,extra\n"
+            '"0.6",1.6,"9,9",2.6,3.6,4.6\n')
     (tmp_path / "states.csv").write_text(text)
     start = datetime.datetime(2009, 8, 1, 18, 30, tzinfo=UTC)
     expected = []
@@ -205,7 +206,33 @@ def test_truth_rows_are_read_as_dictreader_reads_them(tmp_path):
         if math.isfinite(t):
             expected.append((start + datetime.timedelta(milliseconds=round(t * 1000)), lat, lon, alt))
     got = [(p.when, p.lat_deg, p.lon_deg, p.alt_msl_m) for p in truth_points(tmp_path / "states.csv", start)]
-    assert len(got) == 4 and str(got) == str(expected)      # str: nan == nan
-    assert [p[1] for p in got] == [4.0, 4.2, 4.3, 4.5]     # the last lat_deg column
+    assert len(got) == 5 and str(got) == str(expected)      # str: nan == nan
+    assert [p[1] for p in got] == [4.0, 4.2, 4.3, 4.5, 4.6]     # the last lat_deg column
     (tmp_path / "states.csv").write_text("t_s,lon_deg,alt_msl_m\n0.0,2.0,3.0\n")
     assert truth_points(tmp_path / "states.csv", start) == []
+
+
+@pytest.mark.parametrize("start", [
+    datetime.datetime(2009, 8, 1, 18, 30, tzinfo=UTC),
+    datetime.datetime(2009, 8, 1, 23, 59, 59, 250000, tzinfo=UTC),           # not on a whole second
+    datetime.datetime(2009, 8, 1, 20, 30, tzinfo=datetime.timezone(datetime.timedelta(hours=2))),
+])
+def test_run_truth_track_is_what_write_kml_writes_of_its_points(tmp_path, start):
+    # A run's track.kml takes the truth rows with their time already formatted (no
+    # datetime per point): the same text as write_kml of truth_points' TrackPoints.
+    from hil.groundstation.kml import truth_points, write_flight_kml
+    from hil.groundstation.session import RunContext
+    rows = ["t_s,lat_deg,lon_deg,alt_msl_m"] + [f"{0.1 * i:.1f},33.{i:04d},-101.{i:04d},{992 + i * 0.01:.2f}"
+                                                 for i in range(25)]
+    rows[5] = '"0.4",33.5,-101.5,'                   # quoted, no altitude
+    rows[7] = "0.6,nan,-101.6,990"                   # left out of the track
+    (tmp_path / "states.csv").write_text("\n".join(rows) + "\n")
+    ctx = RunContext(waypoints_lat_lon=[(33.0, -101.0)], h_d_m=992.0, start_utc=start, name="n")
+    write_flight_kml(tmp_path / "run.kml", [], start.date(), ctx, tmp_path, name="n")
+    write_kml(tmp_path / "points.kml", name="n",
+              tracks=[("truth (flown)", "truth", truth_points(tmp_path / "states.csv", start)),
+                      ("telemetry", "telemetry", [])],
+              waypoints=[(33.0, -101.0, "WP 0")], planned_path=[(33.0, -101.0)], plan_alt_m=992.0)
+    text = (tmp_path / "run.kml").read_text()
+    assert text == (tmp_path / "points.kml").read_text()
+    assert text.count("<gx:coord>") == 24 and "-101.500000000 33.500000000 0.0000" in text
