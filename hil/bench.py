@@ -36,10 +36,9 @@ from hil.earth import LocalFrame
 from hil.envelope import EnvelopeMonitor
 from hil.link import LinkError
 from hil.link import io_protocol as iop
-from hil.pilot.session import PILOT_PIN, pilot_session
+from hil.pilot import PILOT_PIN, involved as pilot_involved
 from hil.report.summary import FlightResult, PatternStats, build_summary
 from hil.report.writer import EpochRow
-from hil.sensors.capture import CapturePlayer, read_capture
 from hil.sensors.gps import ACLK_HZ, GpsReceiver, byte_schedule
 from hil.telemetry import Calibration, TelemetryDecoder
 from hil.world import World
@@ -243,7 +242,10 @@ class Bench:
         self.gps = GpsReceiver(self.gps_base, self.frame, seed=sc.seed)
         self.gps_observe = cfg.gps.latency_s > 0 or bool(cfg.faults.gps_latency)
         # A recorded NMEA log in place of the receiver model (hil.sensors.capture).
-        self.capture = CapturePlayer(read_capture(cfg.gps.capture), cfg.board.baud) if cfg.gps.capture else None
+        self.capture = None
+        if cfg.gps.capture:
+            from hil.sensors.capture import CapturePlayer, read_capture
+            self.capture = CapturePlayer(read_capture(cfg.gps.capture), cfg.board.baud)
         self.monitor = waypoint_monitor(cfg)
         # The ground and the airframe model's validity envelope (hil/envelope.py).
         self.envelope = EnvelopeMonitor(envelope_limits(cfg))
@@ -260,7 +262,10 @@ class Bench:
         self.command_source = self._command_source()
         self.wind_base = self.world.wind_ned_mps
         # The safety pilot of thesis 7.3 (hil/pilot): None unless the run involves it.
-        self.pilot = pilot_session(cfg, self.world)
+        self.pilot = None
+        if pilot_involved(cfg):
+            from hil.pilot.session import pilot_session
+            self.pilot = pilot_session(cfg, self.world)
         self._await_last = False    # a line edge's barrier: wait for the last barrier sent
         # What the pilot's report needs of the epochs (the fixes), kept compact.
         self._fix_t_s, self._fix_records = array("d"), array("q")

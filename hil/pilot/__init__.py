@@ -2,3 +2,14 @@
 the MSP430F2012 that turns it into a digital line (:mod:`~hil.pilot.f2012`), the pilot's
 sticks into the FS-8 (:mod:`~hil.pilot.pilots`), and one run's session with its report
 (:mod:`~hil.pilot.session`). docs/pilot-override.md states every assumption."""
+
+#: The flight computer's pin the F2012's line is wired to (port, bit): P2.0, where the
+#: ``override_isr`` build of the firmware listens (docs/pilot-override.md).
+PILOT_PIN = (2, 0)
+
+
+def involved(cfg) -> bool:
+    """True when something in the configuration involves the F2012's line: override
+    windows, switch glitches, or a build that listens to it (the listing's does not).
+    A run that does not imports nothing of this package but this."""
+    return bool(cfg.pilot.override or cfg.faults.pilot_switch_glitch or cfg.firmware.override_isr)

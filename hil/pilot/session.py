@@ -15,14 +15,12 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from hil.actuation.dac7512 import DAC_STEPS, DAC_VDD_V
+from hil.pilot import PILOT_PIN, involved
 from hil.pilot.f2012 import F2012Params, LineEdge, line_edges
 from hil.pilot.pilots import AircraftView, HomeParams, HomePilot, LevelPilot, ScriptPilot, StickEntry
 from hil.pilot.switch import FRAME_HZ, SwitchGlitch, SwitchPwm, Window, frame_tick, pulse_widths_us, switch_off
 from hil.sensors.gps import ACLK_HZ
 
-#: The flight computer's pin the F2012's line is wired to (port, bit): P2.0, where the
-#: ``override_isr`` build of the firmware listens (docs/pilot-override.md).
-PILOT_PIN = (2, 0)
 
 #: Net DAC bias (V+ - V-, V) up to which an axis counts as unbiased: two DAC7512 steps.
 ZERO_BIAS_V = 2 * DAC_VDD_V / DAC_STEPS
@@ -252,7 +250,7 @@ def _view(t_s: float, world) -> AircraftView:
 def pilot_session(cfg, world) -> PilotSession | None:
     """The run's pilot, or None when nothing in the configuration involves the line: no
     override windows, no switch glitches, and the listing build (no new io lines then)."""
-    if not (cfg.pilot.override or cfg.faults.pilot_switch_glitch or cfg.firmware.override_isr):
+    if not involved(cfg):
         return None
     from hil.compose import pilot_setup
     return PilotSession(pilot_setup(cfg), math.radians(world.trim.theta_deg))

@@ -132,7 +132,8 @@ try:
     main(sys.argv[1:], standalone_mode=False)
 except SystemExit:
     pass
-print(json.dumps(sorted(m for m in ("matplotlib", "scipy.optimize") if m in sys.modules)))
+print(json.dumps(sorted(m for m in ("matplotlib", "scipy.optimize", "hil.pilot.session", "hil.sensors.capture")
+                        if m in sys.modules)))
 """
 
 
@@ -141,7 +142,8 @@ print(json.dumps(sorted(m for m in ("matplotlib", "scipy.optimize") if m in sys.
                                   ["run", str(REPO / "bench.toml"), "--quiet", "--set", "scenario.duration_s=3"]])
 def test_a_run_imports_only_what_it_uses(tmp_path, args):
     """matplotlib only in the plot worker; the trim solver only for a new trim condition
-    (the first run below solves it, if nothing did before)."""
+    (the first run below solves it, if nothing did before); the safety pilot and the
+    NMEA log player only for a run that has them."""
     if args[0] == "run":
         args = args + ["--out", str(tmp_path / "run")]
         subprocess.run([*HIL, *args[:-1], str(tmp_path / "first")], capture_output=True, timeout=120)
