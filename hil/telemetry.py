@@ -12,6 +12,7 @@ content is unlikely (a flipped digit can pass the format checks).
 """
 from __future__ import annotations
 
+import functools
 import math
 import operator
 import re
@@ -170,8 +171,10 @@ _FieldValues = tuple[int | None, float | None, int | None, float | None, float |
 _CAL_RE = re.compile(rb"C,(" + _RIGHT_INT5 + rb")\*\r\n")
 
 
+@functools.cache
 def _record_regex(framing: str) -> re.Pattern[bytes]:
-    """One regex for a whole record: framing literals and one group per field, in order."""
+    """One regex for a whole record: framing literals and one group per field, in order.
+    Compiled when a decoder first meets a record of that framing (a few ms each)."""
     parts, pos = [], 0
     frame = FRAME_BYTES[framing]
     for f in FIELDS:
@@ -186,7 +189,6 @@ def _record_regex(framing: str) -> re.Pattern[bytes]:
     return re.compile(b"".join(parts), re.DOTALL)
 
 
-_RECORD_RE = {name: _record_regex(name) for name in FRAMINGS}
 _ANCHOR_OFFSET = 33  # AIRSPEED_PLACEHOLDER sits at output[33..38]
 _FRAMING_BY_BYTE32 = {FRAME_BYTES[n][32]: n for n in FRAMINGS}
 
@@ -395,7 +397,7 @@ class TelemetryDecoder:
         framing = _FRAMING_BY_BYTE32.get(bytes(self._buf[start + 32:start + 33]))
         if framing is None or framing not in self._framings:
             return None
-        m = _RECORD_RE[framing].match(self._buf, start, start + RECORD_LEN)
+        m = _record_regex(framing).match(self._buf, start, start + RECORD_LEN)
         if m is None:
             return None
         try:
