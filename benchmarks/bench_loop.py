@@ -37,8 +37,14 @@ REPO = Path(__file__).resolve().parents[1]
 # Run in the measured tree's own interpreter: N loop runs in one process, after one to
 # warm up (and, for the compiled kernel, to load it).
 _LOOP = r"""
-import json, resource, sys, tempfile
+import json, os, resource, sys, tempfile
 from pathlib import Path
+try:
+    from hil.cli import prefer_one_blas_thread     # as the hil command starts
+except ImportError:
+    pass
+else:
+    prefer_one_blas_thread(os.environ)
 from hil.config import load_config
 from hil.runner import run_bench
 cfg = load_config("bench.toml", ["output.plots=false", *json.loads(sys.argv[2])])

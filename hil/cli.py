@@ -249,11 +249,22 @@ def plot(run_dir):
 def entry() -> None:
     """The ``hil`` console script: :func:`main` with every ending turned into an exit code
     and one line (an interrupt at any moment included, even during start-up)."""
+    prefer_one_blas_thread(os.environ)
     try:
         _entry()
     except SystemExit as exc:
         _leave(exc.code)
     _leave(0)
+
+
+def prefer_one_blas_thread(environ) -> None:
+    """One BLAS thread for this process and its children, unless the user chose another
+    number: set before numpy is imported. The bench multiplies 3 x 3 matrices by a few
+    points; numpy's OpenBLAS then wakes its pool, whose threads spin on the other core,
+    the one the board process needs (the default run's loop is about a tenth faster)."""
+    from hil.report.plot_worker import ONE_BLAS_THREAD
+    for name, value in ONE_BLAS_THREAD.items():
+        environ.setdefault(name, value)
 
 
 def _leave(code) -> None:

@@ -35,3 +35,27 @@ def test_subcommands_listed_without_importing_them_say_what_their_help_says():
         cmd = getattr(importlib.import_module(module), attribute)
         assert cmd.name == name
         assert (cmd.help or "").split("\n\n")[0].strip() == first_paragraph
+
+
+_BLAS_AT_START = r"""
+import os, sys
+from hil import cli
+def report():
+    # What the command's body sees: numpy not imported yet, the thread count set.
+    print(os.environ.get("OPENBLAS_NUM_THREADS"), os.environ.get("MKL_NUM_THREADS"), "numpy" in sys.modules)
+cli._entry = report
+cli.entry()
+"""
+
+
+@pytest.mark.parametrize("user, expected", [(None, "1 1 False"), ("3", "3 1 False")])
+def test_the_console_script_asks_for_one_blas_thread_before_numpy_loads(user, expected):
+    # An idle OpenBLAS pool spins on the board's core; a user's own choice is kept.
+    import os
+    import subprocess
+    import sys
+    env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "OMP_NUM_THREADS")}
+    if user is not None:
+        env["OPENBLAS_NUM_THREADS"] = user
+    out = subprocess.run([sys.executable, "-c", _BLAS_AT_START], env=env, capture_output=True, text=True, timeout=60)
+    assert out.stdout.strip() == expected, out.stderr

@@ -15,12 +15,13 @@ from __future__ import annotations
 
 import json
 import os
-import subprocess
 import sys
 from pathlib import Path
 
-# The worker forks to draw the two figures at once: no BLAS thread pools in it.
-_ONE_THREAD = {name: "1" for name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")}
+#: One BLAS thread: the bench's arrays are a few points wide, and an idle BLAS pool only
+#: spins on a core the board needs (the host, hil/cli.py), or forks badly (this worker
+#: forks to draw the two figures at once).
+ONE_BLAS_THREAD = {name: "1" for name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")}
 
 
 class PlotFailed(Exception):
@@ -37,8 +38,10 @@ class PlotWorker:
     """
 
     def __init__(self):
+        import subprocess
+
         from hil.boards import _die_with_parent
-        env = dict(os.environ, **_ONE_THREAD)
+        env = dict(os.environ, **ONE_BLAS_THREAD)
         self.proc = subprocess.Popen([sys.executable, "-m", "hil.report.plot_worker"],
                                      stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env,
                                      preexec_fn=_die_with_parent, close_fds=True)
