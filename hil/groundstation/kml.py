@@ -62,6 +62,10 @@ def _element(tag: str, text: str) -> str:
     return f"<{tag}>{_escape(text)}</{tag}>" if text else f"<{tag} />"
 
 
+#: A track's points as ``(time text, lat_deg, lon_deg, alt_msl_m)``, the time formatted.
+_TimedRow = tuple[str, float, float, float]
+
+
 def write_kml(path: str | Path, *, name: str, tracks: Iterable[tuple[str, str, Iterable[TrackPoint]]] = (),
               waypoints: Iterable[tuple[float, float, str]] = (),
               planned_path: Sequence[tuple[float, float]] = (), plan_alt_m: float | None = None) -> None:
@@ -91,9 +95,15 @@ def write_kml(path: str | Path, *, name: str, tracks: Iterable[tuple[str, str, I
     ValueError
         A coordinate outside [-90, 90] / [-180, 180] deg (no file is left).
     """
-    path = Path(path)
+    _write_document(Path(path), name, [(n, style, _timed_rows(points)) for n, style, points in tracks],
+                    waypoints, planned_path, plan_alt_m)
+
+
+def _write_document(path: Path, name: str, tracks: list[tuple[str, str, Iterable[_TimedRow]]],
+                    waypoints: Iterable[tuple[float, float, str]], planned_path: Sequence[tuple[float, float]],
+                    plan_alt_m: float | None) -> None:
+    """:func:`write_kml` with each track's times formatted already."""
     tmp = path.with_name(path.name + ".tmp")
-    tracks = list(tracks)
     ns = f' xmlns="{KML_NS}"' + (f' xmlns:gx="{GX_NS}"' if tracks else "")
     try:
         with open(tmp, "w", encoding="utf-8", newline="") as out:
@@ -107,8 +117,7 @@ def write_kml(path: str | Path, *, name: str, tracks: Iterable[tuple[str, str, I
             for track_name, style_id, points in tracks:
                 out.write(f"<Placemark>{_element('name', track_name)}{_element('styleUrl', '#' + style_id)}"
                           f"<gx:Track><altitudeMode>absolute</altitudeMode>")
-                rows = points.rows if isinstance(points, _TimedRows) else _timed_rows(points)
-                _write_track(out, track_name, rows, path.parent)
+                _write_track(out, track_name, points, path.parent)
                 out.write("</gx:Track></Placemark>")
             marks = []
             for i, (lat, lon, wname) in enumerate(waypoints):
@@ -131,22 +140,13 @@ def write_kml(path: str | Path, *, name: str, tracks: Iterable[tuple[str, str, I
     os.replace(tmp, path)
 
 
-class _TimedRows:
-    """A track's points as ``(time text, lat_deg, lon_deg, alt_msl_m)`` rows, the time
-    already formatted (the truth track of a run: no datetime per point)."""
-
-    def __init__(self, rows: Iterable[tuple[str, float, float, float]]):
-        self.rows = rows
-
-
-def _timed_rows(points: Iterable[TrackPoint]) -> Iterator[tuple[str, float, float, float]]:
+def _timed_rows(points: Iterable[TrackPoint]) -> Iterator[_TimedRow]:
     when_text = UtcText()
     for p in points:
         yield when_text(p.when), p.lat_deg, p.lon_deg, p.alt_msl_m
 
 
-def _write_track(out, track_name: str, rows: Iterable[tuple[str, float, float, float]],
-                 scratch_dir: Path) -> None:
+def _write_track(out, track_name: str, rows: Iterable[_TimedRow], scratch_dir: Path) -> None:
     """A gx:Track's ``<when>`` elements, then its ``<gx:coord>`` ("lon lat alt") ones."""
     isfinite = math.isfinite
     with tempfile.TemporaryFile("w+", encoding="utf-8", dir=scratch_dir) as coords:
@@ -245,13 +245,14 @@ def _truth_rows(states_csv: str | Path) -> Iterator[tuple[int, float, float, flo
                 yield round(t * 1000.0), t, lat, lon, alt
 
 
-def _truth_track(states_csv: str | Path, start_utc: datetime.datetime) -> _TimedRows:
-    """The truth track of ``states.csv`` as timed rows: the time text of ``start_utc``
-    plus each row's whole milliseconds, as :func:`utc_text` writes it."""
+def _truth_track(states_csv: str | Path, start_utc: datetime.datetime) -> Iterator[_TimedRow]:
+    """The truth track of ``states.csv`` as timed rows, without a datetime per point: the
+    time text of ``start_utc`` plus each row's whole milliseconds, as :func:`utc_text`
+    writes it."""
     if start_utc.tzinfo is not None:
         start_utc = start_utc.astimezone(datetime.timezone.utc).replace(tzinfo=None)
     clock = UtcClock(start_utc)
-    return _TimedRows((clock(t_s), lat, lon, alt) for _, t_s, lat, lon, alt in _truth_rows(states_csv))
+    return ((clock(t_s), lat, lon, alt) for _, t_s, lat, lon, alt in _truth_rows(states_csv))
 
 
 def _grouped_waypoints(points: list[tuple[float, float]]) -> list[tuple[float, float, str]]:
@@ -269,13 +270,13 @@ def write_flight_kml(path: str | Path, records: Iterable[Record], date: datetime
     ``context`` is a :class:`hil.groundstation.session.RunContext` (or None); the truth
     comes from ``run_dir/states.csv`` when ``context`` has a start time.
     """
-    tracks = []
+    tracks: list[tuple[str, str, Iterable[_TimedRow]]] = []
     if context is not None and context.start_utc is not None and run_dir is not None:
         tracks.append(("truth (flown)", "truth", _truth_track(Path(run_dir) / "states.csv", context.start_utc)))
-    tracks.append(("telemetry", "telemetry", _telemetry_points(records, date)))
+    tracks.append(("telemetry", "telemetry", _timed_rows(_telemetry_points(records, date))))
     wps = list(context.waypoints_lat_lon) if context is not None else []
-    write_kml(path, name=name, tracks=tracks, waypoints=_grouped_waypoints(wps), planned_path=wps,
-              plan_alt_m=context.h_d_m if context is not None else None)
+    _write_document(Path(path), name, tracks, _grouped_waypoints(wps), wps,
+                    context.h_d_m if context is not None else None)
 
 
 def decode_capture(path: str | Path, hemispheres: tuple[str, str] = ("N", "W")) -> list[Record]:
