@@ -16,7 +16,10 @@ Figures, each the best and the median of N runs:
 
 ``--compare TREE`` measures another checkout (its own ``.venv``) in the same sitting,
 run for run interleaved with this one: the machine may be shared and noisy, so only
-figures taken side by side compare.
+figures taken side by side compare. With one, the rows "gain on TREE" give each tree's
+gain on the first tree compared as the median of the gains of each round (the runs of
+one round meet the same noise), which a drifting machine disturbs less than a ratio of
+two medians.
 
     .venv/bin/python benchmarks/bench_loop.py [--runs N] [--compare ../base] [--soak]
 """
@@ -114,6 +117,14 @@ def best_median(values: list, best=min) -> str:
     return f"{best(values):.3g} / {statistics.median(values):.3g}"
 
 
+def paired_gain(base: list, values: list, faster=min) -> str:
+    """The median, over rounds, of one tree's gain on the base tree in the same round
+    (``faster=min``: times, base / value; ``max``: rates, value / base). Rounds are
+    taken side by side, so a machine that slows down for a while slows both."""
+    ratios = [b / v if faster is min else v / b for b, v in zip(base, values)]
+    return f"{statistics.median(ratios):.2f}x"
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=5, help="runs per figure (default 5)")
@@ -129,6 +140,14 @@ def main(argv=None) -> int:
 
     def put(figure, tree, text):
         rows.setdefault(figure, {})[tree.name] = text
+
+    def put_gain(figure, by_tree: dict, faster=min):
+        """A row of each tree's paired gain on the first ``--compare`` tree."""
+        if len(trees) > 1:
+            base = trees[1].name
+            for tree in trees:
+                rows.setdefault(f"{figure}: gain on {base} (paired median)", {})[tree.name] = paired_gain(
+                    by_tree[base], by_tree[tree.name], faster)
 
     n = args.runs
     # "as run": the kernel a plain ``hil run`` of this flight picks in each tree.
@@ -147,6 +166,7 @@ def main(argv=None) -> int:
             put(f"loop wall, {label} (s)", tree, best_median([r[1] for r in loop]))
             put(f"board CPU per epoch, {label} (ms)", tree, best_median([r[2] * 1e3 for r in loop]))
             put("uart0_tx_sha256 (first 16)", tree, loop[0][3][:16])
+        put_gain(f"loop RTF, {label}", {name: [r[0] for r in loop] for name, loop in loops.items()}, max)
     figures = (("whole run, plots (s)", []), ("whole run, plots off (s)", ["output.plots=false"]))
     samples = {(f, t.name): [] for f, _ in figures for t in trees}
     rss = {(f, t.name): [] for f, _ in figures for t in trees}
@@ -166,6 +186,8 @@ def main(argv=None) -> int:
             put(figure.replace("(s)", "max RSS (MB)"), tree, best_median(rss[figure, tree.name]))
         put("hil --help (s)", tree, best_median(helps[tree.name]))
         put("import hil.cli, runner, bench (s)", tree, best_median(imports[tree.name]))
+    for figure, _ in figures:
+        put_gain(figure.replace(" (s)", ""), {t.name: samples[figure, t.name] for t in trees})
     long_runs = ([("1-hour run", "3600", args.hour_runs)] if args.hour_runs > 0 else []) + (
         [("24-hour run", "86400", 1)] if args.soak else [])
     for label, seconds, count in long_runs:
@@ -180,6 +202,7 @@ def main(argv=None) -> int:
             put(f"{label}, whole command (s)", tree, best_median(walls[tree.name]))
             put(f"{label}, real-time factor (x)", tree, f"{float(seconds) / min(walls[tree.name]):.0f}")
             put(f"{label}, max RSS (MB)", tree, best_median(mbs[tree.name]))
+        put_gain(f"{label}, whole command", walls)
     width = max(map(len, rows))
     names = [t.name for t in trees]
     print(f"{n} runs per figure, best / median; trees: " + ", ".join(f"{t.name} = {t.path}" for t in trees))
