@@ -259,9 +259,9 @@ def entry() -> None:
 
 def prefer_one_blas_thread(environ) -> None:
     """One BLAS thread for this process and its children, unless the user chose another
-    number: set before numpy is imported. The bench multiplies 3 x 3 matrices by a few
-    points; numpy's OpenBLAS then wakes its pool, whose threads spin on the other core,
-    the one the board process needs (the default run's loop is about a tenth faster)."""
+    number: set before numpy is imported. The bench's products are 3 x 3 matrices by a
+    few points, where a pool only costs: its start when numpy is imported (a few ms) and
+    its threads' spinning after each product, on the core the board process needs."""
     from hil.report.plot_worker import ONE_BLAS_THREAD
     for name, value in ONE_BLAS_THREAD.items():
         environ.setdefault(name, value)
