@@ -205,12 +205,12 @@ def truth_points(states_csv: str | Path, start_utc: datetime.datetime) -> list[T
 
 
 def _truth_points(states_csv: str | Path, start_utc: datetime.datetime) -> Iterator[TrackPoint]:
-    for when, t_s, lat, lon, alt in _truth_rows(states_csv):
-        yield TrackPoint(start_utc + datetime.timedelta(milliseconds=when), lat, lon, alt)
+    for t_s, lat, lon, alt in _truth_rows(states_csv):
+        yield TrackPoint(start_utc + datetime.timedelta(milliseconds=round(t_s * 1000.0)), lat, lon, alt)
 
 
-def _truth_rows(states_csv: str | Path) -> Iterator[tuple[int, float, float, float, float]]:
-    """``(t in whole ms, t_s, lat_deg, lon_deg, alt_msl_m)`` of each usable row."""
+def _truth_rows(states_csv: str | Path) -> Iterator[tuple[float, float, float, float]]:
+    """``(t_s, lat_deg, lon_deg, alt_msl_m)`` of each usable row (finite ``t_s``)."""
     try:
         fh = open(states_csv, newline="", errors="replace")
     except OSError:
@@ -242,7 +242,7 @@ def _truth_rows(states_csv: str | Path) -> Iterator[tuple[int, float, float, flo
             except ValueError:
                 continue
             if isfinite(t):
-                yield round(t * 1000.0), t, lat, lon, alt
+                yield t, lat, lon, alt
 
 
 def _truth_track(states_csv: str | Path, start_utc: datetime.datetime) -> Iterator[_TimedRow]:
@@ -252,7 +252,7 @@ def _truth_track(states_csv: str | Path, start_utc: datetime.datetime) -> Iterat
     if start_utc.tzinfo is not None:
         start_utc = start_utc.astimezone(datetime.timezone.utc).replace(tzinfo=None)
     clock = UtcClock(start_utc)
-    return ((clock(t_s), lat, lon, alt) for _, t_s, lat, lon, alt in _truth_rows(states_csv))
+    return ((clock(t_s), lat, lon, alt) for t_s, lat, lon, alt in _truth_rows(states_csv))
 
 
 def _grouped_waypoints(points: list[tuple[float, float]]) -> list[tuple[float, float, str]]:
