@@ -189,6 +189,8 @@ def run(config, overrides, out, board_kind, uart0, io_port, baud, as_json, quiet
     elif not quiet and "epochs" in result.summary:
         from hil.report.format import summary_text
         click.echo(summary_text(result.summary, run_dir, result.error))
+    global _outputs_closed
+    _outputs_closed = True      # the run directory, the JUnit XML and the tlog are closed
     sys.exit(result.exit_code)
 
 
@@ -267,12 +269,20 @@ def prefer_one_blas_thread(environ) -> None:
         environ.setdefault(name, value)
 
 
+#: Set by a command that has closed every file it wrote (``hil run``), so that its process
+#: may leave without the interpreter's teardown (:func:`_leave`).
+_outputs_closed = False
+
+
 def _leave(code) -> None:
-    """``sys.exit(code)``; but a process that has loaded numba (a long run, a sweep) would
-    spend some 0.13 s tearing down its interpreter (LLVM's objects), so once the exit
-    handlers have run and the standard streams are flushed it leaves at once. Every
-    output file is closed by then: the commands close what they write."""
-    if "numba" not in sys.modules:
+    """``sys.exit(code)``; but once the exit handlers have run and the standard streams
+    are flushed, a process that has loaded numba (a long run, a sweep), or whose command
+    has closed its outputs, leaves at once. The interpreter's teardown (every module and
+    object freed one by one; LLVM's objects too, with numba) is some 0.13 s with numba
+    and 20-40 ms after a plain ``hil run``: a tenth of the whole command. Nothing it
+    would do is wanted: the commands close what they write, and the exit handlers
+    (temporary directories, logging) still run."""
+    if "numba" not in sys.modules and not _outputs_closed:
         sys.exit(code)
     if isinstance(code, str):
         print(code, file=sys.stderr)

@@ -173,3 +173,27 @@ def test_a_process_with_numba_loaded_leaves_with_its_code_and_every_byte_out(cod
     assert got.returncode == status
     assert got.stdout == "x" * 100000
     assert got.stderr.strip() == err
+
+
+def test_a_run_leaves_without_the_teardown_and_with_every_byte_out(tmp_path):
+    # Once `hil run` has closed its outputs its process skips the interpreter's teardown
+    # (a tenth of a short run): an object left to the teardown is never finalised, while
+    # the exit handlers, the exit code and stdout are as with sys.exit.
+    out = tmp_path / "run"
+    script = ("import atexit, sys\n"
+              "from hil.cli import entry\n"
+              "class Left:\n"
+              "    def __del__(self):\n"
+              "        sys.stderr.write('teardown\\n')\n"
+              "left = Left()\n"
+              "atexit.register(lambda: sys.stderr.write('exit handler\\n'))\n"
+              f"sys.argv = ['hil', 'run', 'bench.toml', '--out', {str(out)!r}, '--json', *{SHORT!r}]\n"
+              "entry()\n")
+    got = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=REPO, timeout=120)
+    assert got.returncode == 1, got.stderr          # 3 s: too short for the switches
+    assert json.loads(got.stdout) == json.loads((out / "summary.json").read_text())
+    assert got.stderr.splitlines() == ["exit handler"]
+    # Without the run (a usage error) the process ends as any other: with its teardown.
+    script = script.replace("'--json'", "'--no-such-option'")
+    got = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=REPO, timeout=120)
+    assert got.returncode == 2 and got.stderr.splitlines()[-2:] == ["exit handler", "teardown"]
