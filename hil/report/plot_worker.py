@@ -9,7 +9,8 @@ which ``hil plot`` still calls in-process.
 
 The protocol on the worker's stdin/stdout is one line each way: the run directory (an
 empty line or end of file: nothing to draw), then a JSON object, ``{"plots": [...]}`` or
-``{"error": "..."}``.
+``{"error": "..."}``. The worker then leaves at once, without the interpreter's
+teardown.
 """
 from __future__ import annotations
 
@@ -127,4 +128,9 @@ def main() -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    status = main()
+    # The answer is out and the PNGs are closed and in place: the interpreter's teardown
+    # (matplotlib's modules and objects freed one by one, some 70 ms) would only delay
+    # the end of file the run waits for.
+    sys.stdout.flush()
+    os._exit(status)
