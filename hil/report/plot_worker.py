@@ -14,6 +14,7 @@ teardown.
 """
 from __future__ import annotations
 
+import gc
 import json
 import os
 import sys
@@ -111,6 +112,9 @@ def _draw(run_dir: Path) -> list[str]:
 
 def main() -> int:
     # (The parent set this process to die with it before it started.)
+    # Nothing is freed before the worker's exit: the cyclic collector would only walk
+    # matplotlib's objects again and again while they are made (some 40 ms of the import).
+    gc.disable()
     from hil.report import plots   # noqa: F401 (the costly import, while the run flies)
     line = sys.stdin.readline().strip()
     if not line:
