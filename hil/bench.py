@@ -36,7 +36,7 @@ from hil.earth import LocalFrame
 from hil.envelope import EnvelopeMonitor
 from hil.link import LinkError
 from hil.link import io_protocol as iop
-from hil.pilot import PILOT_PIN, involved as pilot_involved
+from hil.pilot import PILOT_PIN, pilot_session
 from hil.report.summary import FlightResult, PatternStats, build_summary
 from hil.report.writer import EpochRow
 from hil.sensors.gps import ACLK_HZ, GpsReceiver, byte_schedule
@@ -262,10 +262,7 @@ class Bench:
         self.command_source = self._command_source()
         self.wind_base = self.world.wind_ned_mps
         # The safety pilot of thesis 7.3 (hil/pilot): None unless the run involves it.
-        self.pilot = None
-        if pilot_involved(cfg):
-            from hil.pilot.session import pilot_session
-            self.pilot = pilot_session(cfg, self.world)
+        self.pilot = pilot_session(cfg, self.world)
         self._await_last = False    # a line edge's barrier: wait for the last barrier sent
         # What the pilot's report needs of the epochs (the fixes), kept compact.
         self._fix_t_s, self._fix_records = array("d"), array("q")

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from hil.actuation.dac7512 import DAC_STEPS, DAC_VDD_V
-from hil.pilot import PILOT_PIN, involved
+from hil.pilot import PILOT_PIN
 from hil.pilot.f2012 import F2012Params, LineEdge, line_edges
 from hil.pilot.pilots import AircraftView, HomeParams, HomePilot, LevelPilot, ScriptPilot, StickEntry
 from hil.pilot.switch import FRAME_HZ, SwitchGlitch, SwitchPwm, Window, frame_tick, pulse_widths_us, switch_off
@@ -246,11 +246,3 @@ def _view(t_s: float, world) -> AircraftView:
     s = world.state
     return AircraftView(t_s, s[0], s[1], world.alt_msl_m(), world.outputs().course_rad, s[3], s[4])
 
-
-def pilot_session(cfg, world) -> PilotSession | None:
-    """The run's pilot, or None when nothing in the configuration involves the line: no
-    override windows, no switch glitches, and the listing build (no new io lines then)."""
-    if not involved(cfg):
-        return None
-    from hil.compose import pilot_setup
-    return PilotSession(pilot_setup(cfg), math.radians(world.trim.theta_deg))
