@@ -165,20 +165,6 @@ _WHOLE_SECONDS = "%Y-%m-%dT%H:%M:%S"
 _MS_SUFFIX = ("Z",) + tuple(f".{ms:03d}Z" for ms in range(1, 1000))
 
 
-def utc_text(t: datetime.datetime) -> str:
-    """``t`` as ISO 8601 UTC text (xsd:dateTime, as GPX and KML take it), with the
-    milliseconds when there are any: ``2009-08-01T18:30:00.100Z``. An aware ``t`` is
-    converted to UTC, a naive one is taken as UTC."""
-    if t.tzinfo is not None and t.tzinfo is not datetime.timezone.utc:
-        t = t.astimezone(datetime.timezone.utc)
-    return t.strftime(_WHOLE_SECONDS) + (f".{t.microsecond // 1000:03d}Z" if t.microsecond else "Z")
-
-
-def utc_iso(start: datetime.datetime, t_s: float) -> str:
-    """``start + t_s`` as :func:`utc_text`, rounded to the millisecond."""
-    return utc_text(start + datetime.timedelta(milliseconds=round(t_s * 1000.0)))
-
-
 class UtcText:
     """:func:`utc_text` of a track's times, in order: the date and time of day formatted
     once per second (a track has ten points or more a second; strftime is most of the cost)."""
@@ -196,6 +182,18 @@ class UtcText:
             self._text = t.strftime(_WHOLE_SECONDS)
         ms = t.microsecond
         return self._text + (f".{ms // 1000:03d}Z" if ms else "Z")
+
+
+def utc_text(t: datetime.datetime) -> str:
+    """``t`` as ISO 8601 UTC text (xsd:dateTime, as GPX and KML take it), with the
+    milliseconds when there are any: ``2009-08-01T18:30:00.100Z``. An aware ``t`` is
+    converted to UTC, a naive one is taken as UTC."""
+    return UtcText()(t)
+
+
+def utc_iso(start: datetime.datetime, t_s: float) -> str:
+    """``start + t_s`` as :func:`utc_text`, rounded to the millisecond."""
+    return utc_text(start + datetime.timedelta(milliseconds=round(t_s * 1000.0)))
 
 
 class UtcClock:

@@ -182,6 +182,10 @@ def test_track_times_are_kml_time_of_each_point():
     times += [t.replace(tzinfo=UTC) for t in times] + [t.replace(tzinfo=plus2) for t in times]
     clock = UtcText()
     assert [clock(t) for t in times] == [kml_time(t) for t in times]
+    # And kml_time against xsd:dateTime written out: UTC, milliseconds only when there are any.
+    assert [kml_time(t) for t in times] == [
+        (t.astimezone(UTC) if t.tzinfo else t).strftime("%Y-%m-%dT%H:%M:%S")
+        + (f".{t.microsecond // 1000:03d}" if t.microsecond else "") + "Z" for t in times]
 
 
 def test_truth_rows_are_read_as_dictreader_reads_them(tmp_path):
