@@ -206,16 +206,13 @@ def _object_code(ir: str, wrapper: str, symbol: str, pic: bool = False) -> bytes
     for the architecture's base instruction set: for MCJIT, or (``pic``) for a shared
     library."""
     import llvmlite.binding as llvm
-    llvm.initialize_native_target()
-    llvm.initialize_native_asmprinter()
     module = llvm.parse_assembly(ir)
     # Keep numba's function itself, not the C wrapper around it: the wrapper's error path
     # (never taken) needs numba's runtime. Without the wrapper, dead-code elimination
     # leaves a module that calls nothing but the C math library.
     module.get_function(wrapper).linkage = "internal"
-    machine = llvm.Target.from_default_triple().create_target_machine(
-        cpu="", features="", opt=3, reloc="pic" if pic else "default",
-        codemodel="default" if pic else "jitdefault")
+    machine = _target_machine(cpu="", features="", opt=3, reloc="pic" if pic else "default",
+                              codemodel="default" if pic else "jitdefault")
     passes = llvm.create_new_module_pass_manager()
     passes.add_global_dead_code_eliminate_pass()
     passes.add_strip_dead_prototype_pass()
@@ -225,6 +222,14 @@ def _object_code(ir: str, wrapper: str, symbol: str, pic: bool = False) -> bytes
     if outside or module.get_function(symbol).is_declaration:
         raise RuntimeError(f"the compiled kernel needs more than the C math library: {outside}")
     return machine.emit_object(module)
+
+
+def _target_machine(**options):
+    """llvmlite's target machine for this process's architecture, LLVM set up for it."""
+    import llvmlite.binding as llvm
+    llvm.initialize_native_target()
+    llvm.initialize_native_asmprinter()
+    return llvm.Target.from_default_triple().create_target_machine(**options)
 
 
 def _map(path: Path):
@@ -257,10 +262,7 @@ def _map(path: Path):
     if header.get("sha256") != hashlib.sha256(obj).hexdigest():
         return None               # LLVM would crash on a damaged object: checked first
     import llvmlite.binding as llvm
-    llvm.initialize_native_target()
-    llvm.initialize_native_asmprinter()
-    machine = llvm.Target.from_default_triple().create_target_machine(codemodel="jitdefault")
-    engine = llvm.create_mcjit_compiler(llvm.parse_assembly(""), machine)
+    engine = llvm.create_mcjit_compiler(llvm.parse_assembly(""), _target_machine(codemodel="jitdefault"))
     engine.add_object_file(llvm.ObjectFileRef.from_data(obj))
     engine.finalize_object()
     address = engine.get_function_address(header["symbol"])
