@@ -274,7 +274,8 @@ class BoardServer:
         """The hello line, ahead of what the firmware has done since the last line was
         handled (at start and after ``R``: its power-on)."""
         mode = b"realtime" if self.realtime else b"lockstep"
-        self._out.append(b"H firmware-model %d %s\n" % (IO_PROTOCOL_VERSION, mode))
+        name = getattr(self.board, "name", "firmware-model").encode("ascii")
+        self._out.append(b"H %s %d %s\n" % (name, IO_PROTOCOL_VERSION, mode))
 
     # -- input -------------------------------------------------------------------
     def _lines(self, data: bytes) -> list:
@@ -533,6 +534,12 @@ def add_arguments(parser) -> None:
                         help="A0..A3 voltages held until the first V line (default 0 V)")
     parser.add_argument("--build-json", metavar="JSON", default="{}",
                         help="firmware build constants that differ from the listing, as a JSON object")
+    parser.add_argument("--native", metavar="BUILD_DIR",
+                        help="run a native firmware build (firmware-model native build) instead of the emulated "
+                             "listing; its hello names the build")
+    parser.add_argument("--stats-out", metavar="FILE",
+                        help="native: write the build and its timing proxy (blocks per ISR and main pass) as JSON "
+                             "here when the board stops")
 
 
 def _build_from_json(text: str):
@@ -573,9 +580,18 @@ def run(args) -> int:
     from firmware_model.board import Board
 
     build = _build_from_json(args.build_json)
+    native = None
+    if args.native:
+        from firmware_model.native.board import NativeBoard
+        from firmware_model.native.cbuild import BuildError
+        try:
+            native = NativeBoard(args.native)
+        except (BuildError, OSError) as exc:
+            raise SystemExit(f"firmware-model serve: --native: {exc}")
 
-    def new_board() -> Board:
-        fresh = Board(build=build)
+    def new_board():
+        # A native library is one board: a power-on restores its statics.
+        fresh = native if native is not None else Board(build=build)
         fresh.set_analog_inputs(*args.analog_v)
         return fresh
     try:
@@ -617,7 +633,7 @@ def run(args) -> int:
         radio = _open_path(args.radio, "radio", True)
     board.power_on()
 
-    def powered_board() -> Board:
+    def powered_board():
         fresh = new_board()
         fresh.power_on()
         return fresh
@@ -637,4 +653,8 @@ def run(args) -> int:
     except BrokenPipeError:
         return 0
     finally:
+        if native is not None:
+            native.dump_coverage()
+            if args.stats_out:
+                native.write_stats(args.stats_out)
         sys.stdout.flush()

@@ -1,0 +1,180 @@
+"""The native board: a user's C firmware, built by cbuild.py, behind the emulated
+board's interface (firmware_model/board.py), so that the same io server runs it.
+
+The library is loaded with ctypes; its runtime holds the CPU, the peripherals and the
+firmware's memory. One library is one board: a power-on restores its statics.
+"""
+from __future__ import annotations
+
+import ctypes
+import json
+import math
+from pathlib import Path
+
+from firmware_model.native.cbuild import LIBRARY, load_build
+from firmware_model.native.shim import vector_name, VECTORS
+
+#: Blocks main may run in one pass before it is stopped (a barrier; a firmware whose
+#: main is never idle costs this much per barrier).
+MAIN_BUDGET_BLOCKS = 1_000_000
+#: Blocks one interrupt may run before it counts as never returning.
+ISR_BUDGET_BLOCKS = 20_000_000
+#: Interrupts in a row (with no return to main) after which a flag that is never
+#: cleared counts as a hang (the emulated board's port limit is 64; a UART TX
+#: interrupt legitimately runs once per byte of a record).
+MAX_ISR_RUNS = 100_000
+
+_EV_TX0, _EV_SPI, _EV_P5, _EV_FINDING = 1, 2, 3, 4
+_STOPS = {0: "running", 1: "idle", 2: "budget", 3: "lpm", 4: "delivered", 5: "hung", 6: "returned"}
+
+
+class NativeFinding(str):
+    """An ``E`` line's text from the native runtime (already in io-protocol form)."""
+
+
+class NativeBoard:
+    """The firmware of a native build directory, as a :class:`firmware_model.board.Board`.
+
+    Parameters
+    ----------
+    directory : path
+        A build directory (``firmware-model native build`` prints it).
+    """
+
+    def __init__(self, directory: str | Path) -> None:
+        self.directory = Path(directory)
+        self.meta = load_build(self.directory)
+        self.name = self.meta["name"]
+        lib = self.lib = ctypes.CDLL(str(self.directory / LIBRARY))
+        lib.hil_rx.argtypes = (ctypes.c_char_p, ctypes.c_size_t)
+        lib.hil_advance.argtypes = (ctypes.c_uint64,)
+        lib.hil_aclk_ticks.restype = ctypes.c_uint64
+        lib.hil_blocks.restype = ctypes.c_uint64
+        lib.hil_events.restype = ctypes.c_void_p
+        lib.hil_events.argtypes = (ctypes.POINTER(ctypes.c_size_t),)
+        lib.hil_configure.argtypes = (ctypes.c_uint64, ctypes.c_uint64, ctypes.c_uint64)
+        lib.hil_proxy.argtypes = (ctypes.c_int, ctypes.POINTER(ctypes.c_uint64))
+        lib.hil_vector_isr.restype = ctypes.c_char_p
+        lib.hil_set_analog.argtypes = (ctypes.c_double,) * 4
+        lib.hil_set_digital.argtypes = (ctypes.c_int,) * 3
+        lib.hil_configure(MAIN_BUDGET_BLOCKS, ISR_BUDGET_BLOCKS, MAX_ISR_RUNS)
+        self._load_symbols()
+        self._length = ctypes.c_size_t()
+        self._events: list = []
+        self.last_stop = "running"
+
+    def _load_symbols(self) -> None:
+        rows = []
+        for line in (self.directory / "symbols.txt").read_text().splitlines():
+            offset, _, name = line.partition(" ")
+            if offset.isdigit() and name and not name.startswith(("__hil", "hil_", "__tsan", "__ubsan", "__sanitizer")):
+                rows.append((int(offset), name))
+        self._sym_offsets = (ctypes.c_uint64 * len(rows))(*(o for o, _ in rows))
+        self._sym_names = (ctypes.c_char_p * len(rows))(*(n.encode() for _, n in rows))
+        self.lib.hil_set_symbols(self._sym_offsets, self._sym_names, ctypes.c_size_t(len(rows)))
+
+    # ---- the Board interface ---------------------------------------------------------------
+    @property
+    def aclk_ticks(self) -> int:
+        return int(self.lib.hil_aclk_ticks())
+
+    @property
+    def hung(self) -> bool:
+        return bool(self.lib.hil_hung())
+
+    def power_on(self) -> None:
+        """Reset (registers to PUC values, statics as loaded) and run main until it parks."""
+        self.last_stop = _STOPS.get(self.lib.hil_power_on(), "?")
+
+    def rx(self, data: bytes) -> None:
+        """Bytes on UART0 RX, each a request the CPU takes as its enables allow."""
+        if data:
+            self.lib.hil_rx(bytes(data), len(data))
+
+    def advance(self, aclk_ticks: int) -> None:
+        """Let ``aclk_ticks`` ACLK ticks pass (Timer A, ADC12, their interrupts)."""
+        if isinstance(aclk_ticks, bool) or not isinstance(aclk_ticks, int) or aclk_ticks < 0:
+            raise ValueError(f"aclk_ticks: expected a non-negative int, got {aclk_ticks!r}")
+        self.lib.hil_advance(aclk_ticks)
+
+    def main_pass(self) -> None:
+        """Run main until it is idle, in a low-power mode or out of its block budget."""
+        self.last_stop = _STOPS.get(self.lib.hil_main_pass(), "?")
+
+    def set_analog_inputs(self, a0_v: float, a1_v: float, a2_v: float, a3_v: float) -> None:
+        """Voltages on A0..A3 (V), held until changed."""
+        volts = (a0_v, a1_v, a2_v, a3_v)
+        for k, v in enumerate(volts):
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise ValueError(f"A{k}: expected a finite voltage, got {v!r}")
+        self.lib.hil_set_analog(*(float(v) for v in volts))
+
+    def set_digital_input(self, port: int, bit: int, level: int) -> None:
+        """Drive pin P``port``.``bit`` to ``level``; an enabled port interrupt runs at once."""
+        if port not in (1, 2):
+            raise ValueError(f"port: expected 1 or 2 (P1, P2 take digital inputs), got {port!r}")
+        if isinstance(bit, bool) or bit not in range(8):
+            raise ValueError(f"bit: expected 0..7, got {bit!r}")
+        if level not in (0, 1) or isinstance(level, bool):
+            raise ValueError(f"level: expected 0 or 1, got {level!r}")
+        self.lib.hil_set_digital(port, bit, level)
+
+    def take_events(self) -> list:
+        """Drain the observable events, in order: ("TX0", b), ("SPI", p5out, b), ("P5", v),
+        ("FINDING", text)."""
+        address = self.lib.hil_events(ctypes.byref(self._length))
+        n = self._length.value
+        if not n:
+            return []
+        raw = ctypes.string_at(address, n)
+        self.lib.hil_events_clear()
+        events: list = []
+        k = 0
+        while k < n:
+            kind = raw[k]
+            if kind == _EV_TX0:
+                events.append(("TX0", raw[k + 1]))
+                k += 2
+            elif kind == _EV_SPI:
+                events.append(("SPI", raw[k + 1], raw[k + 2]))
+                k += 3
+            elif kind == _EV_P5:
+                events.append(("P5", raw[k + 1]))
+                k += 2
+            else:
+                length = raw[k + 1] | raw[k + 2] << 8
+                events.append(("FINDING", NativeFinding(raw[k + 3:k + 3 + length].decode("utf-8", "replace"))))
+                k += 3 + length
+        return events
+
+    # ---- what the run tells about the firmware -----------------------------------------------
+    def timing_proxy(self) -> dict:
+        """Blocks per main pass and per ISR run: runs, worst, median and mean (blocks are
+        not cycles: docs/native-board.md, "Timing")."""
+        out = (ctypes.c_uint64 * 4)()
+
+        def entry(vector: int) -> dict:
+            self.lib.hil_proxy(vector, out)
+            runs, total, worst, median = (int(x) for x in out)
+            return {"runs": runs, "worst_blocks": worst, "median_blocks": median,
+                    "mean_blocks": round(total / runs, 1) if runs else 0.0}
+
+        isrs = {}
+        for name, number in VECTORS.items():
+            isr = self.lib.hil_vector_isr(number)
+            if isr:
+                isrs[isr.decode().split(":")[0]] = {"vector": vector_name(number), **entry(number)}
+        return {"main": entry(-1), "isrs": isrs, "blocks_total": int(self.lib.hil_blocks())}
+
+    def dump_coverage(self) -> None:
+        """Write the gcov counters now (a coverage build; at exit gcov writes them too)."""
+        dump = getattr(self.lib, "__gcov_dump", None)
+        if dump is not None:
+            dump()
+
+    def write_stats(self, path: str | Path) -> None:
+        """The build and the timing proxy as JSON, for the run directory."""
+        stats = {"board": "native", "build": self.name, "key": self.meta["key"],
+                 "options": self.meta["options"], "isrs": self.meta["isrs"],
+                 "timing_proxy": self.timing_proxy()}
+        Path(path).write_text(json.dumps(stats, indent=2) + "\n")
