@@ -101,8 +101,12 @@ def main(argv: list[str] | None = None) -> int:
     rp.add_argument("--framing", choices=sorted(FRAMINGS), default="listing",
                     help="firmware build: the listing (default) or the Table 7.1 telemetry framing")
     sub.add_parser("serve", help="run the board on ptys for the bench", add_help=False)
+    sub.add_parser("native", help="build a C firmware for the native board, or check two builds", add_help=False)
     if argv and argv[0] == "serve":
         return _serve(argv[1:])
+    if argv and argv[0] == "native":
+        from firmware_model.native.cli import main as native_main
+        return native_main(argv[1:])
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:

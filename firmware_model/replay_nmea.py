@@ -88,17 +88,18 @@ def first_fix(data: bytes) -> tuple[float, float] | None:
 
 def replay_nmea(data: bytes, out: TextIO, err: TextIO, *, source: str = "LOG",
                 build: FirmwareBuild = LISTING_BUILD, baud: int = 9600, boot_s: float = 0.5,
-                origin: str = "first-fix") -> Board:
+                origin: str = "first-fix", board=None) -> Board:
     """Play a log into a new board; observables to ``out``, findings and notes to ``err``.
 
     ``origin = "first-fix"`` builds the firmware with its origin at the log's first fix
     as the firmware reads it (every latitude north, every longitude west: the listing
-    ignores the hemisphere letters); ``"listing"`` keeps the build's origin.
+    ignores the hemisphere letters); ``"listing"`` keeps the build's origin. ``board``:
+    a board to play into instead (a native build: its origin is in its source).
     """
     bursts, skipped = read_bursts(data, source)
     if skipped:
         err.write(f"{source}: {skipped} lines that are not NMEA sentences skipped\n")
-    fix = first_fix(data) if origin == "first-fix" else None
+    fix = first_fix(data) if origin == "first-fix" and board is None else None
     if fix is not None:
         lat, lon = fix
         if lat < 0 or lon > 0:
@@ -106,7 +107,8 @@ def replay_nmea(data: bytes, out: TextIO, err: TextIO, *, source: str = "LOG",
                       f"the hemisphere letters and reads it as ({abs(lat):.5f}, {-abs(lon):.5f})\n")
         # FirmwareBuild keeps the listing's convention: longitude west positive.
         build = dataclasses.replace(build, origin_lat_deg=abs(lat), origin_lon_deg=abs(lon))
-    board = Board(build=build)
+    if board is None:
+        board = Board(build=build)
     board.power_on()
     board.set_analog_inputs(*LEVEL_INPUTS_V)
     counts = {"TX0": 0, "SPI": 0, "FINDING": 0}

@@ -537,6 +537,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--native", metavar="BUILD_DIR",
                         help="run a native firmware build (firmware-model native build) instead of the emulated "
                              "listing; its hello names the build")
+    parser.add_argument("--coverage-out", metavar="DIR",
+                        help="native, a --coverage build: write the gcov data (.gcda and .gcno) to DIR")
     parser.add_argument("--stats-out", metavar="FILE",
                         help="native: write the build and its timing proxy (blocks per ISR and main pass) as JSON "
                              "here when the board stops")
@@ -586,6 +588,8 @@ def run(args) -> int:
         from firmware_model.native.cbuild import BuildError
         try:
             native = NativeBoard(args.native)
+            if args.coverage_out:
+                native.coverage_to(args.coverage_out)
         except (BuildError, OSError) as exc:
             raise SystemExit(f"firmware-model serve: --native: {exc}")
 

@@ -255,8 +255,12 @@ class BoardHandle:
         return ""
 
 
-def board_command(build_json: str, uart0_path: str, io_path: str) -> tuple[list, dict]:
+def board_command(build_json: str, uart0_path: str, io_path: str, native: dict | None = None) -> tuple[list, dict]:
     """The command line and environment that start ``firmware-model serve``.
+
+    ``native``: the native board's ``directory`` (a firmware build), ``stats`` (where it
+    writes its timing proxy when it stops) and ``coverage`` (the directory for its gcov
+    data, or None).
 
     The emulator needs only the standard library and ships in the same distribution as
     ``hil``, so it runs from the directory that holds both with ``-S``: without
@@ -266,6 +270,10 @@ def board_command(build_json: str, uart0_path: str, io_path: str) -> tuple[list,
     args = ["-m", "firmware_model", "serve", "--uart0", uart0_path, "--io", io_path,
             "--build-json", build_json]
     env = dict(os.environ)
+    if native is not None:
+        args += ["--native", native["directory"], "--stats-out", native["stats"]]
+        if native.get("coverage"):
+            args += ["--coverage-out", native["coverage"]]
     root = Path(__file__).resolve().parent.parent
     if not (root / "firmware_model" / "__main__.py").is_file():
         return [sys.executable, *args], env      # installed apart: the ordinary way
@@ -306,8 +314,9 @@ class EmulatedBoard(BoardHandle):
 
     def __init__(self, build_json: str = "{}", timeout_s: float = 10.0, io_log=None,
                  stderr_path: Path | None = None, startup_timeout_s: float = STARTUP_TIMEOUT_S,
-                 wait: bool = True):
+                 wait: bool = True, native: dict | None = None):
         self.build_json = build_json
+        self.native = native    # a native firmware build (board_command): never renewed
         uart0, io = PtyLink("uart0"), PtyLink("io")
         super().__init__(uart0, io, timeout_s, io_log)
         self.stderr_path = stderr_path
@@ -316,7 +325,7 @@ class EmulatedBoard(BoardHandle):
         try:
             if stderr_path:
                 self._stderr = open(stderr_path, "wb")
-            cmd, env = board_command(build_json, uart0.slave_path, io.slave_path)
+            cmd, env = board_command(build_json, uart0.slave_path, io.slave_path, native)
             self.proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
                                          stderr=self._stderr, preexec_fn=_die_with_parent,
                                          close_fds=True, env=env)

@@ -12,6 +12,7 @@ import datetime
 import importlib
 import json
 import os
+import shlex
 import signal
 import sys
 from pathlib import Path
@@ -102,8 +103,10 @@ def _on_sigterm(signum, frame):
 @click.option("--set", "overrides", multiple=True, metavar="SECTION.KEY=VALUE",
               help="Override one configuration value (repeatable), e.g. gps.pos_noise_m=2.")
 @click.option("--out", type=click.Path(file_okay=False), help="Run directory (default: output.dir/<timestamp>).")
-@click.option("--board", "board_kind", type=click.Choice(["emulated", "serial", "model"]),
+@click.option("--board", "board_kind", type=click.Choice(["emulated", "serial", "model", "native"]),
               help="Override board.kind.")
+@click.option("--firmware", "firmware", multiple=True, metavar="SRC.c",
+              help="native: a C file of your firmware (repeatable); sets board.firmware.")
 @click.option("--uart0", help="uart0 port or pyserial URL of a real board.")
 @click.option("--io", "io_port", help="io port of a real board's bridge (optional).")
 @click.option("--baud", type=int, help="uart0 baud rate.")
@@ -120,7 +123,7 @@ def _on_sigterm(signum, frame):
               help="Hold an emulated run to N times real time for watching (1 = real time); same bytes.")
 @click.option("--junit-xml", "junit_xml", type=click.Path(dir_okay=False),
               help="Also write the result as JUnit XML: a testcase for the board and one per criterion.")
-def run(config, overrides, out, board_kind, uart0, io_port, baud, as_json, quiet, progress_mode,
+def run(config, overrides, out, board_kind, firmware, uart0, io_port, baud, as_json, quiet, progress_mode,
         mavlink_address, pace, junit_xml):
     """Run the bench described by CONFIG (default bench.toml)."""
     from hil.config import ConfigError, load_config
@@ -134,8 +137,9 @@ def run(config, overrides, out, board_kind, uart0, io_port, baud, as_json, quiet
         if not os.access(parent, os.W_OK | os.X_OK):
             _fail(f"--junit-xml {junit_xml}: {parent} is not writable", EXIT_USAGE)
     sets = list(overrides)
-    for key, value in (("board.kind", board_kind), ("board.uart0", uart0), ("board.io", io_port),
-                       ("board.baud", baud)):
+    firmware_text = " ".join(shlex.quote(f) for f in firmware) if firmware else None
+    for key, value in (("board.kind", board_kind), ("board.firmware", firmware_text), ("board.uart0", uart0),
+                       ("board.io", io_port), ("board.baud", baud)):
         if value is not None:
             sets.append(f"{key}={json.dumps(value)}")
     try:

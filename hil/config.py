@@ -361,9 +361,20 @@ class CopilotConfig(msgspec.Struct, **_STRUCT):
 class BoardConfig(msgspec.Struct, **_STRUCT):
     """The board under test and its two links."""
 
-    kind: Annotated[Literal["emulated", "serial", "model"], key(
+    kind: Annotated[Literal["emulated", "serial", "model", "native"], key(
         "", "emulated: the firmware model as a child process on ptys; serial: a real board on ports; model: "
-        "the thesis's chapter 5-6 design in float64, in-process (see [model]).")] = "emulated"
+        "the thesis's chapter 5-6 design in float64, in-process (see [model]); native: your own C firmware "
+        "(board.firmware) built for the host against an MSP430F149 shim, on ptys (docs/native-board.md).")] = "emulated"
+    firmware: Annotated[str, key("", "native: the firmware's C files, separated by spaces (shell quoting for a "
+                                     "name with spaces), relative to the working directory.")] = ""
+    cflags: Annotated[str, key("", "native: further compiler flags (-I DIR, -D NAME=VAL, ...), split as a shell "
+                                   "splits CFLAGS.")] = ""
+    opt: Annotated[Literal["O0", "O1", "O2"], key("", "native: optimisation level (O0 as IAR's debug build; O2 "
+                                                      "shows what a release build's optimiser does).")] = "O0"
+    sanitize: Annotated[bool, key("", "native: UndefinedBehaviorSanitizer's checks; each report is a firmware "
+                                      "finding with file and line.")] = False
+    coverage: Annotated[bool, key("", "native: the firmware's line and branch coverage of the run "
+                                      "(coverage.json, coverage.txt in the run directory).")] = False
     uart0: Annotated[str, key("", "uart0 port path or pyserial URL (required for serial).")] = ""
     io: Annotated[str, key("", "io bridge port path or pyserial URL (optional for serial).")] = ""
     baud: Annotated[_Baud, key("baud", "uart0 rate: NMEA in, telemetry out.")] = 9600
@@ -1214,6 +1225,9 @@ def _check_across(cfg: BenchConfig, ctx: _Ctx) -> None:
     if cfg.output.plots and not cfg.output.logs:
         raise ctx.error("[output]", "plots", "expected false when logs = false (the plots are drawn from "
                         "states.csv), got true", ("output", "plots"), ("output", "logs"))
+    if board.kind == "native" and not board.firmware.strip():
+        raise ctx.error("[board]", "firmware", 'expected the firmware\'s C files when kind = "native", got ""',
+                        ("board", "firmware"), ("board", "kind"))
     if board.kind == "serial" and not board.uart0:
         raise ctx.error("[board]", "uart0", 'expected a port path or pyserial URL when kind = "serial", got ""',
                         ("board", "uart0"), ("board", "kind"))

@@ -79,6 +79,14 @@ def start_board(cfg, run_dir: Path, io_log, wait: bool = True):
     if b.kind == "emulated":
         return EmulatedBoard(firmware_build_json(cfg), timeout_s=b.board_timeout_s, io_log=io_log,
                              stderr_path=run_dir / "board-stderr.log", wait=wait)
+    if b.kind == "native":
+        from hil.firmware_build import build_firmware
+        from hil.report.native import COVERAGE_DIR, NATIVE_STATS
+        built = build_firmware(b)       # FirmwareBuildError: a bad input (exit 2)
+        native = {"directory": built.directory, "stats": str(run_dir / NATIVE_STATS),
+                  "coverage": str(run_dir / COVERAGE_DIR) if b.coverage else None}
+        return EmulatedBoard("{}", timeout_s=b.board_timeout_s, io_log=io_log,
+                             stderr_path=run_dir / "board-stderr.log", wait=wait, native=native)
     return SerialBoard(b.uart0, b.io or None, baud=b.baud, timeout_s=b.board_timeout_s, io_log=io_log,
                        io_baud=b.io_baud)
 
@@ -207,6 +215,9 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
             board.close(kill=error_seen)
             board = None
         plots = _plots(plotter, run_dir) if cfg.output.plots else []
+        if cfg.board.kind == "native":
+            from hil.report.native import native_summary
+            summary.update(native_summary(run_dir, cfg.board))   # the build, timing proxy, coverage
         writer.write_summary(summary)    # complete: the plots and the KML are there
         if end_reports:
             write_run_report(run_dir, cfg)   # report.html (docs/ci.md), with the plots

@@ -9,6 +9,8 @@ from __future__ import annotations
 import ctypes
 import json
 import math
+import os
+import shutil
 from pathlib import Path
 
 from firmware_model.native.cbuild import LIBRARY, load_build
@@ -166,6 +168,17 @@ class NativeBoard:
                 isrs[isr.decode().split(":")[0]] = {"vector": vector_name(number), **entry(number)}
         return {"main": entry(-1), "isrs": isrs, "blocks_total": int(self.lib.hil_blocks())}
 
+    def coverage_to(self, directory: str | Path) -> None:
+        """Send the gcov data of a coverage build to ``directory`` (its notes copied there
+        now, its counters written there when the board stops)."""
+        out = Path(directory)
+        out.mkdir(parents=True, exist_ok=True)
+        for note in self.directory.glob("*.gcno"):
+            shutil.copy(note, out / note.name)
+        # gcov writes GCOV_PREFIX + the object's path less its first GCOV_PREFIX_STRIP parts.
+        os.environ["GCOV_PREFIX"] = str(out.resolve())
+        os.environ["GCOV_PREFIX_STRIP"] = str(len(Path(self.meta["object_dir"]).parts) - 1)
+
     def dump_coverage(self) -> None:
         """Write the gcov counters now (a coverage build; at exit gcov writes them too)."""
         dump = getattr(self.lib, "__gcov_dump", None)
@@ -174,7 +187,7 @@ class NativeBoard:
 
     def write_stats(self, path: str | Path) -> None:
         """The build and the timing proxy as JSON, for the run directory."""
-        stats = {"board": "native", "build": self.name, "key": self.meta["key"],
+        stats = {"board": "native", "build": self.name, "key": self.meta["key"], "directory": str(self.directory),
                  "options": self.meta["options"], "isrs": self.meta["isrs"],
                  "timing_proxy": self.timing_proxy()}
         Path(path).write_text(json.dumps(stats, indent=2) + "\n")

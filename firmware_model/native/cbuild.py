@@ -314,7 +314,7 @@ def _build_in(work: Path, cache: Path, cc: str, version: str, options: BuildOpti
     _write_symbols(out)
     meta = {"format": BUILD_FORMAT, "key": key, "name": f"native-{key[:12]}", "compiler": version,
             "flags": flags, "options": asdict(options), "sources": [str(s) for s in sources],
-            "isrs": [asdict(i) for i in isrs]}
+            "isrs": [asdict(i) for i in isrs], "object_dir": str(out)}
     (out / "build.json").write_text(json.dumps(meta, indent=2) + "\n")
     for p in out.glob("*.i"):
         p.unlink()

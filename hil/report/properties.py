@@ -24,12 +24,16 @@ FIRMWARE_BUILD_ENV = "HIL_FIRMWARE_BUILD"
 def firmware_build(cfg) -> str:
     """The firmware build's name: ``$HIL_FIRMWARE_BUILD``, else for a board the host
     builds (emulated) ``emulated-`` and the first 16 hex digits of the SHA-256 of its
-    build constants, else ``unknown`` (a real board says nothing about its image)."""
+    build constants, for a native board its build's name (``native-`` and the first 12 of
+    its hash), else ``unknown`` (a real board says nothing about its image)."""
     given = os.environ.get(FIRMWARE_BUILD_ENV, "").strip()
     if given:
         return given
     if cfg.board.kind == "serial":
         return "unknown"
+    if cfg.board.kind == "native":
+        from hil.firmware_build import build_firmware
+        return build_firmware(cfg.board).name      # built already for the run: remembered
     from hil.compose import firmware_build_json
     return "emulated-" + hashlib.sha256(firmware_build_json(cfg).encode()).hexdigest()[:16]
 

@@ -61,8 +61,9 @@ class SpareBoards:
 
     def release(self, board) -> bool:
         """A clean run's board, given back: True if it is kept (renewed) for the next run."""
-        if self._spare is not None or not isinstance(board, EmulatedBoard) or board.exit_status() is not None:
-            return False
+        if (self._spare is not None or not isinstance(board, EmulatedBoard) or board.native is not None
+                or board.exit_status() is not None):
+            return False            # a native board writes its run's figures as it exits
         scratch = self.scratch_dir / next(self._names)
         try:
             if board.stderr_path is not None:

@@ -374,19 +374,34 @@ static inline void flush(void)
 
 HIL_HIDDEN void periph_flush(void) { flush(); }
 
+/* Every access is looked at, not only those gcc marks volatile: at -O2 gcc 12 passes
+ * some volatile register accesses to the plain hooks. The test is one subtraction. */
 #define IN_SFR(p) ((uintptr_t)(p) - (uintptr_t)__hil_sfr < HIL_SFR_BYTES)
-#define VREAD(n) HIL_HIDDEN void __tsan_volatile_read##n(void *p) { flush(); if (IN_SFR(p)) periph_before_read((unsigned)((uintptr_t)p - (uintptr_t)__hil_sfr), n); } \
-    HIL_HIDDEN void __tsan_unaligned_volatile_read##n(void *p) { __tsan_volatile_read##n(p); }
-#define VWRITE(n) HIL_HIDDEN void __tsan_volatile_write##n(void *p) { flush(); if (IN_SFR(p)) { pending_addr = (int)((uintptr_t)p - (uintptr_t)__hil_sfr); pending_size = n; } } \
-    HIL_HIDDEN void __tsan_unaligned_volatile_write##n(void *p) { __tsan_volatile_write##n(p); }
-#define PLAIN(n) HIL_HIDDEN void __tsan_read##n(void *p) { (void)p; } HIL_HIDDEN void __tsan_write##n(void *p) { (void)p; } \
-    HIL_HIDDEN void __tsan_unaligned_read##n(void *p) { (void)p; } HIL_HIDDEN void __tsan_unaligned_write##n(void *p) { (void)p; }
-VREAD(1) VREAD(2) VREAD(4) VREAD(8) VREAD(16)
-VWRITE(1) VWRITE(2) VWRITE(4) VWRITE(8) VWRITE(16)
-PLAIN(1) PLAIN(2) PLAIN(4) PLAIN(8) PLAIN(16)
+static inline void on_read(void *p, unsigned n)
+{
+    flush();
+    if (IN_SFR(p)) periph_before_read((unsigned)((uintptr_t)p - (uintptr_t)__hil_sfr), n);
+}
+
+static inline void on_write(void *p, unsigned n)
+{
+    flush();
+    if (IN_SFR(p)) { pending_addr = (int)((uintptr_t)p - (uintptr_t)__hil_sfr); pending_size = n; }
+}
+
+#define HOOKS(n) \
+    HIL_HIDDEN void __tsan_volatile_read##n(void *p) { on_read(p, n); } \
+    HIL_HIDDEN void __tsan_unaligned_volatile_read##n(void *p) { on_read(p, n); } \
+    HIL_HIDDEN void __tsan_read##n(void *p) { on_read(p, n); } \
+    HIL_HIDDEN void __tsan_unaligned_read##n(void *p) { on_read(p, n); } \
+    HIL_HIDDEN void __tsan_volatile_write##n(void *p) { on_write(p, n); } \
+    HIL_HIDDEN void __tsan_unaligned_volatile_write##n(void *p) { on_write(p, n); } \
+    HIL_HIDDEN void __tsan_write##n(void *p) { on_write(p, n); } \
+    HIL_HIDDEN void __tsan_unaligned_write##n(void *p) { on_write(p, n); }
+HOOKS(1) HOOKS(2) HOOKS(4) HOOKS(8) HOOKS(16)
+HIL_HIDDEN void __tsan_read_range(void *p, size_t n) { on_read(p, (unsigned)n); }
+HIL_HIDDEN void __tsan_write_range(void *p, size_t n) { on_write(p, (unsigned)n); }
 HIL_HIDDEN void __tsan_init(void) {}
 HIL_HIDDEN void __tsan_func_entry(void *p) { (void)p; }
 HIL_HIDDEN void __tsan_func_exit(void) {}
-HIL_HIDDEN void __tsan_read_range(void *p, size_t n) { (void)p; (void)n; }
-HIL_HIDDEN void __tsan_write_range(void *p, size_t n) { (void)p; (void)n; }
 HIL_HIDDEN void __tsan_vptr_update(void *p, void *q) { (void)p; (void)q; }
