@@ -596,6 +596,8 @@ def run(args) -> int:
     def new_board():
         # A native library is one board: a power-on restores its statics.
         fresh = native if native is not None else Board(build=build)
+        if native is not None:
+            native.reset_stats()
         fresh.set_analog_inputs(*args.analog_v)
         return fresh
     try:

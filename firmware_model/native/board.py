@@ -60,6 +60,7 @@ class NativeBoard:
         lib.hil_set_analog.argtypes = (ctypes.c_double,) * 4
         lib.hil_set_digital.argtypes = (ctypes.c_int,) * 3
         lib.hil_configure(MAIN_BUDGET_BLOCKS, ISR_BUDGET_BLOCKS, MAX_ISR_RUNS)
+        lib.hil_proxy_reset()       # a library loaded before in this process: a new board all the same
         self._load_symbols()
         self._length = ctypes.c_size_t()
         self._events: list = []
@@ -68,11 +69,13 @@ class NativeBoard:
     def _load_symbols(self) -> None:
         rows = []
         for line in (self.directory / "symbols.txt").read_text().splitlines():
-            offset, _, name = line.partition(" ")
-            if offset.isdigit() and name and not name.startswith(("__hil", "hil_", "__tsan", "__ubsan", "__sanitizer")):
-                rows.append((int(offset), name))
+            parts = line.split()
+            if len(parts) == 3 and parts[0].isdigit():
+                # The runtime's functions are in the table without a name: an address in
+                # one of them is not in the firmware.
+                rows.append((int(parts[0]), parts[1].encode() if parts[2] == "fw" else None))
         self._sym_offsets = (ctypes.c_uint64 * len(rows))(*(o for o, _ in rows))
-        self._sym_names = (ctypes.c_char_p * len(rows))(*(n.encode() for _, n in rows))
+        self._sym_names = (ctypes.c_char_p * len(rows))(*(n for _, n in rows))
         self.lib.hil_set_symbols(self._sym_offsets, self._sym_names, ctypes.c_size_t(len(rows)))
 
     # ---- the Board interface ---------------------------------------------------------------
@@ -167,6 +170,10 @@ class NativeBoard:
             if isr:
                 isrs[isr.decode().split(":")[0]] = {"vector": vector_name(number), **entry(number)}
         return {"main": entry(-1), "isrs": isrs, "blocks_total": int(self.lib.hil_blocks())}
+
+    def reset_stats(self) -> None:
+        """Start the timing proxy again (a new board for another run: io ``N``)."""
+        self.lib.hil_proxy_reset()
 
     def coverage_to(self, directory: str | Path) -> None:
         """Send the gcov data of a coverage build to ``directory`` (its notes copied there

@@ -31,7 +31,7 @@ INCLUDE_DIR = HERE / "include"
 RUNTIME_DIR = HERE / "runtime"
 RUNTIME_SOURCES = ("hil_cpu.c", "hil_periph.c", "hil_events.c", "hil_libc.c", "hil_ubsan.c")
 #: Bump when the layout of a build directory or the meaning of a flag changes.
-BUILD_FORMAT = 1
+BUILD_FORMAT = 2
 OPT_LEVELS = ("O0", "O1", "O2")
 LIBRARY = "libfirmware.so"
 
@@ -46,7 +46,10 @@ HOOK_FLAGS = ("-fsanitize-coverage=trace-pc", "-fsanitize=thread", "--param=tsan
               "--param=tsan-instrument-func-entry-exit=0")
 SANITIZE_FLAGS = ("-fsanitize=undefined,float-cast-overflow,float-divide-by-zero,bounds-strict",
                   "-fsanitize-recover=all", "-fno-sanitize=vptr")
-WARNING_FLAGS = ("-Wall", "-Wno-main", "-Wno-format", "-Wno-unknown-pragmas", "-Wno-builtin-declaration-mismatch")
+#: Columns are left out of messages: after the shim's macros they would count in the
+#: expanded text, not in the line as written.
+WARNING_FLAGS = ("-Wall", "-Wno-main", "-Wno-format", "-Wno-unknown-pragmas", "-Wno-builtin-declaration-mismatch",
+                 "-fno-show-column")
 #: Macros of the target's compiler environment, after -undef removed the host's.
 TARGET_MACROS = ("__MSP430__", "__MSP430F149__", "__HIL_NATIVE__", "__SIZEOF_INT__=2", "__SIZEOF_LONG__=4",
                  "__SIZEOF_DOUBLE__=4", "__SIZEOF_FLOAT__=4", "__SIZEOF_SHORT__=2", "__CHAR_UNSIGNED__",
@@ -167,7 +170,8 @@ def _runtime_digest() -> str:
 def _first_errors(stderr: str, limit: int = 5) -> str:
     """The compiler's first error lines (file:line:col: error: ...), with a word on
     names the shim does not have."""
-    lines = [ln for ln in stderr.splitlines() if ": error:" in ln or ": fatal error:" in ln]
+    lines = [ln for ln in stderr.splitlines() if ": error:" in ln or ": fatal error:" in ln
+             or "undefined reference" in ln]
     if not lines:
         lines = [ln for ln in stderr.splitlines() if ln.strip()][:limit]
     notes = []
@@ -181,8 +185,12 @@ def _first_errors(stderr: str, limit: int = 5) -> str:
     return "\n".join([f"  {ln.strip()}" for ln in lines[:limit]] + notes)
 
 
+#: The compiler's messages in plain ASCII (quotes a pattern can find).
+_C_LOCALE = {**os.environ, "LC_ALL": "C"}
+
+
 def _run(cmd: list[str], what: str, cwd: Path | None = None) -> str:
-    proc = subprocess.run(cmd, capture_output=True, text=True, cwd=cwd)
+    proc = subprocess.run(cmd, capture_output=True, text=True, cwd=cwd, env=_C_LOCALE)
     if proc.returncode != 0:
         raise BuildError(f"the firmware does not build ({what}):\n{_first_errors(proc.stderr + proc.stdout)}")
     return proc.stderr
@@ -195,7 +203,7 @@ def _preprocess(cc: str, options: BuildOptions, gen: Path, source: Path) -> byte
         cmd += ["-I", str(Path(d).resolve())]
     cmd += [f"-D{d}" for d in options.defines]
     cmd += [str(source)]
-    proc = subprocess.run(cmd, capture_output=True)
+    proc = subprocess.run(cmd, capture_output=True, env=_C_LOCALE)
     if proc.returncode != 0:
         raise BuildError(f"the firmware does not build (preprocessing {source}):\n"
                          f"{_first_errors(proc.stderr.decode('utf-8', 'replace'))}")
@@ -300,18 +308,16 @@ def _build_in(work: Path, cache: Path, cc: str, version: str, options: BuildOpti
         warnings.append(_run([cc, "-c", "-x", "cpp-output", *flags, str(unit), "-o", str(obj)],
                              f"compiling {sources[k]}", cwd=out))
         objects.append(obj)
-    for name in RUNTIME_SOURCES:
-        obj = out / f"hilrt_{name[:-2]}.o"
-        _run([cc, "-c", "-O2", "-fPIC", "-g", "-Wall", "-I", str(gen), str(RUNTIME_DIR / name), "-o", str(obj)],
-             f"compiling the board's runtime {name}")
-        objects.append(obj)
+    _check_main(objects, sources)
+    firmware_objects = list(objects)
+    objects += _runtime_objects(cc, version, gen, cache, out)
     script = out / "hil_fw.ld"
     script.write_text(_LINKER_SCRIPT)
     link = [cc, "-shared", "-o", str(out / LIBRARY), *map(str, objects), f"-Wl,-T,{script}", "-Wl,-z,defs", "-lm"]
     if options.coverage:
         link.append("--coverage")
     warnings.append(_run(link, "linking"))
-    _write_symbols(out)
+    _write_symbols(out, firmware_objects)
     meta = {"format": BUILD_FORMAT, "key": key, "name": f"native-{key[:12]}", "compiler": version,
             "flags": flags, "options": asdict(options), "sources": [str(s) for s in sources],
             "isrs": [asdict(i) for i in isrs], "object_dir": str(out)}
@@ -326,14 +332,50 @@ def _build_in(work: Path, cache: Path, cc: str, version: str, options: BuildOpti
     return NativeBuild(final, key, options, isrs, "".join(w for w in warnings if w))
 
 
-def _write_symbols(out: Path) -> None:
-    """``symbols.txt``: each function of the library (static ones too) by offset."""
-    proc = subprocess.run(["nm", "--defined-only", "-n", str(out / LIBRARY)], capture_output=True, text=True)
+def _check_main(objects: list[Path], sources: list[Path]) -> None:
+    """Refuse a firmware without ``main``: the board starts there."""
+    proc = subprocess.run(["nm", "--defined-only", *map(str, objects)], capture_output=True, text=True)
+    if proc.returncode == 0 and not re.search(r"^[0-9a-f]+ T main$", proc.stdout, re.M):
+        names = ", ".join(s.name for s in sources)
+        raise BuildError(f"the firmware has no main() ({names}): the board starts there, as the MSP430's "
+                         "C start-up code does")
+
+
+def _runtime_objects(cc: str, version: str, gen: Path, cache: Path, out: Path) -> list[Path]:
+    """The runtime's objects, compiled once per runtime, shim and compiler (kept in the
+    cache beside the builds, copied into each build's link)."""
+    key = hashlib.sha256(json.dumps([version, _runtime_digest()]).encode()).hexdigest()[:24]
+    kept = cache / f"runtime-{key}"
+    names = [f"hilrt_{name[:-2]}.o" for name in RUNTIME_SOURCES]
+    if not all((kept / n).is_file() for n in names):
+        tmp = Path(tempfile.mkdtemp(prefix="runtime-", dir=cache))
+        for name, obj in zip(RUNTIME_SOURCES, names):
+            _run([cc, "-c", "-O2", "-fPIC", "-g", "-Wall", "-I", str(gen), str(RUNTIME_DIR / name), "-o",
+                  str(tmp / obj)], f"compiling the board's runtime {name}")
+        try:
+            os.replace(tmp, kept)
+        except OSError:             # another build made it meanwhile
+            shutil.rmtree(tmp, ignore_errors=True)
+    for n in names:
+        shutil.copy(kept / n, out / n)
+    return [out / n for n in names]
+
+
+def _text_symbols(path: Path) -> list[tuple[int, str]]:
+    proc = subprocess.run(["nm", "--defined-only", "-n", str(path)], capture_output=True, text=True)
     rows = []
     for line in proc.stdout.splitlines():
         parts = line.split()
         if len(parts) == 3 and parts[1] in ("t", "T"):
-            rows.append(f"{int(parts[0], 16)} {parts[2]}")
+            rows.append((int(parts[0], 16), parts[2]))
+    return rows
+
+
+def _write_symbols(out: Path, firmware_objects: list[Path]) -> None:
+    """``symbols.txt``: each function of the library (static ones too) by offset, ``fw``
+    for the firmware's, ``rt`` for the runtime's."""
+    firmware = {name for obj in firmware_objects for _, name in _text_symbols(obj)}
+    rows = [f"{offset} {name} {'fw' if name in firmware else 'rt'}" for offset, name in _text_symbols(out / LIBRARY)]
     (out / "symbols.txt").write_text("\n".join(rows) + "\n")
 
 

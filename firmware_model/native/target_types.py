@@ -94,7 +94,9 @@ def _retype(run: list[bytes]) -> list[bytes]:
 def _vector_value(expr: bytes, where: str) -> int:
     """The number of a vector written as a name (``UART0RX_VECTOR``) or an integer
     expression (``(9 * 2u)``)."""
-    text = expr.decode("ascii", "replace").strip()
+    # A macro from a system header brings line markers into the expansion: drop them.
+    text = " ".join(ln for ln in expr.decode("ascii", "replace").splitlines() if not ln.lstrip().startswith("#"))
+    text = text.strip()
     number = vector_number(text)
     if number is not None:
         return number

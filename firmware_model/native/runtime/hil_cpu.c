@@ -18,6 +18,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/mman.h>
+#include <sys/time.h>
 #include <ucontext.h>
 #include <unistd.h>
 
@@ -44,6 +45,8 @@ enum { STOP_NONE, STOP_IDLE, STOP_BUDGET, STOP_LPM, STOP_DELIVERED, STOP_HUNG, S
 #define STACK_BYTES (1u << 20)
 #define IDLE_STATE_BYTES (64u << 10)
 
+void __sanitizer_cov_trace_pc(void);
+
 /* Callee-saved registers at the last block hook (written by the hook's entry). */
 HIL_HIDDEN uint64_t hil_cs[6];
 
@@ -53,6 +56,8 @@ static struct {
     uint16_t frame_sr[MAX_DEPTH];   /* the SR each ISR will restore on RETI */
     int frame_vector[MAX_DEPTH];
     int mode, stop, started, hung, in_cpu;
+    volatile sig_atomic_t spin;     /* on_spin found the CPU in an empty endless loop */
+    uintptr_t last_pc;              /* the firmware's last block, for a crash report */
     ucontext_t host, cpu;
     char *stack;                    /* STACK_BYTES, a guard page below */
     void (*isr[N_VECTORS])(void);
@@ -197,7 +202,18 @@ HIL_HIDDEN void hil_block(uintptr_t pc, uintptr_t sp)
 {
     if (!cpu.in_cpu) return;         /* firmware code outside the CPU: a constructor at load */
     cpu.blocks_total++;
+    cpu.last_pc = pc;
     periph_flush();
+    if (cpu.spin) {
+        /* Called from an empty endless loop (on_spin): it can only spin, so the CPU stays
+         * here, taking interrupts, which is all the loop would let happen. */
+        cpu.spin = 0;
+        if (cpu.depth > 0) hang("an empty endless loop: the interrupt never returns");
+        for (;;) {
+            take_interrupts();
+            park(STOP_IDLE);
+        }
+    }
     if (cpu.depth > 0) {
         if (++cpu.isr_blocks[cpu.depth - 1] > cpu.budget_isr) hang("the interrupt never returns");
         if (cpu.sr & SR_GIE) take_interrupts();      /* nesting, where the ISR enabled it */
@@ -412,12 +428,28 @@ void hil_proxy(int vector, uint64_t out[4])
     }
 }
 
+/* A new board's figures start from nothing (a power-on within a run keeps them). */
+void hil_proxy_reset(void)
+{
+    memset(proxy_isr, 0, sizeof proxy_isr);
+    memset(&proxy_main, 0, sizeof proxy_main);
+    cpu.blocks_total = 0;
+}
+
 const char *hil_vector_isr(int vector) { return vector / 2 < N_VECTORS ? cpu.isr_name[vector / 2] : NULL; }
 
 /* ---- crashes --------------------------------------------------------------------------- */
+/* Signal handlers are the process's: each board library (a process may load several)
+ * keeps the one it replaced and hands on a signal that is not its own. */
+static struct sigaction previous[NSIG];
+
 static void on_crash(int sig, siginfo_t *info, void *context)
 {
     ucontext_t *uc = context;
+    if (!cpu.in_cpu) {              /* not this board's fault: the fault repeats under the old handler */
+        sigaction(sig, &previous[sig], NULL);
+        return;
+    }
     uintptr_t pc = (uintptr_t)uc->uc_mcontext.gregs[REG_RIP];
     uintptr_t fault = (uintptr_t)info->si_addr;
     const char *what = sig == SIGSEGV ? "SIGSEGV (invalid memory access)" : sig == SIGFPE
@@ -425,13 +457,43 @@ static void on_crash(int sig, siginfo_t *info, void *context)
         ? "SIGILL (illegal instruction)" : "a fatal signal";
     char line[512];
     int stack = fault >= (uintptr_t)cpu.stack - 65536 && fault < (uintptr_t)cpu.stack;
-    const char *fn = hil_function_at(pc);
+    const char *fn = hil_function_at(pc), *caller = hil_function_at(cpu.last_pc);
     int n = snprintf(line, sizeof line, "native board: the firmware crashed: %s%s in %s%s%s\n", what,
-                     stack ? ", a stack overflow of main()'s stack" : "", fn ? fn : "code outside the firmware",
-                     cpu.depth ? " (in an interrupt)" : "", "");
+                     stack ? ", a stack overflow of main()'s stack" : "",
+                     fn ? fn : caller ? caller : "code outside the firmware",
+                     fn || !caller ? "" : " (in the board's runtime, called from there)",
+                     cpu.depth ? " (in an interrupt)" : "");
     if (n > 0) { ssize_t w = write(2, line, (size_t)n); (void)w; }
     signal(sig, SIG_DFL);
     raise(sig);
+}
+
+/* An empty endless loop ("for (;;) {}", "while (1);", or a loop whose exit the optimiser
+ * proved impossible) is one jump to itself, a block gcc gives no hook: the CPU would never
+ * come back. A timer on the process's CPU time looks at where it is; at such a jump, in
+ * the firmware, it makes the loop call the hook once, which never returns to it (the
+ * loop has no effect but spinning: docs/native-board.md). */
+static void on_spin(int sig, siginfo_t *info, void *context)
+{
+    ucontext_t *uc = context;
+    if (!cpu.in_cpu) {              /* another board's, or nobody's */
+        struct sigaction *old = &previous[sig];
+        if ((old->sa_flags & SA_SIGINFO) && old->sa_sigaction) old->sa_sigaction(sig, info, context);
+        else if (!(old->sa_flags & SA_SIGINFO) && old->sa_handler != SIG_DFL && old->sa_handler != SIG_IGN)
+            old->sa_handler(sig);
+        return;
+    }
+    uintptr_t pc = (uintptr_t)uc->uc_mcontext.gregs[REG_RIP];
+    if (hil_function_at(pc) == NULL) return;
+    const unsigned char *code = (const unsigned char *)pc;
+    int32_t rel32;
+    memcpy(&rel32, code + 1, 4);
+    if (!((code[0] == 0xEB && code[1] == 0xFE) || (code[0] == 0xE9 && rel32 == -5))) return;
+    cpu.spin = 1;
+    greg_t sp = uc->uc_mcontext.gregs[REG_RSP] - 8;
+    *(uintptr_t *)sp = pc;                          /* as if the loop had called the hook */
+    uc->uc_mcontext.gregs[REG_RSP] = sp;
+    uc->uc_mcontext.gregs[REG_RIP] = (greg_t)(uintptr_t)__sanitizer_cov_trace_pc;
 }
 
 static void install_crash_handlers(void)
@@ -443,10 +505,17 @@ static void install_crash_handlers(void)
     memset(&sa, 0, sizeof sa);
     sa.sa_sigaction = on_crash;
     sa.sa_flags = SA_SIGINFO | SA_ONSTACK;
-    sigaction(SIGSEGV, &sa, NULL);
-    sigaction(SIGFPE, &sa, NULL);
-    sigaction(SIGBUS, &sa, NULL);
-    sigaction(SIGILL, &sa, NULL);
+    sigaction(SIGSEGV, &sa, &previous[SIGSEGV]);
+    sigaction(SIGFPE, &sa, &previous[SIGFPE]);
+    sigaction(SIGBUS, &sa, &previous[SIGBUS]);
+    sigaction(SIGILL, &sa, &previous[SIGILL]);
+    struct sigaction spin;
+    memset(&spin, 0, sizeof spin);
+    spin.sa_sigaction = on_spin;
+    spin.sa_flags = SA_SIGINFO | SA_RESTART;
+    sigaction(SIGVTALRM, &spin, &previous[SIGVTALRM]);
+    struct itimerval every = {{0, 2000}, {0, 2000}};   /* 2 ms of CPU time */
+    setitimer(ITIMER_VIRTUAL, &every, NULL);
 }
 
 /* exit() and abort(): on the target the C start-up code loops for ever after exit; the

@@ -90,5 +90,5 @@ HIL_HIDDEN const char *hil_function_at(uintptr_t pc)
         size_t mid = (lo + hi) / 2;
         if (sym_offsets[mid] <= off) lo = mid; else hi = mid;
     }
-    return sym_offsets[lo] <= off ? sym_names[lo] : NULL;
+    return sym_offsets[lo] <= off ? sym_names[lo] : NULL;   /* NULL: a runtime function */
 }

@@ -51,14 +51,14 @@ static int is_nan(const struct type *t, uintptr_t handle)
     return 0;
 }
 
-#define AT(loc) (loc)->file, (loc)->line, (loc)->column
+#define AT(loc) (loc)->file, (loc)->line
 
 struct float_cast_data { struct location loc; const struct type *from, *to; };
 HIL_HIDDEN void __ubsan_handle_float_cast_overflow(struct float_cast_data *d, uintptr_t from)
 {
     char v[64];
     value_text(d->from, from, v, sizeof v);
-    hil_finding("%s in %s: %s %s converted to %s at %s:%u:%u", is_nan(d->from, from) ? "nan-to-int" : "float-to-int-range",
+    hil_finding("%s in %s: %s %s converted to %s at %s:%u", is_nan(d->from, from) ? "nan-to-int" : "float-to-int-range",
                 function_here(__builtin_return_address(0)), d->from->name, v, d->to->name, AT(&d->loc));
 }
 
@@ -68,7 +68,7 @@ HIL_HIDDEN void __ubsan_handle_divrem_overflow(struct overflow_data *d, uintptr_
     char a[64], b[64];
     value_text(d->type, lhs, a, sizeof a);
     value_text(d->type, rhs, b, sizeof b);
-    hil_finding("zero-division in %s: %s / %s (%s) at %s:%u:%u", function_here(__builtin_return_address(0)), a, b,
+    hil_finding("zero-division in %s: %s / %s (%s) at %s:%u", function_here(__builtin_return_address(0)), a, b,
                 d->type->name, AT(&d->loc));
 }
 
@@ -77,7 +77,7 @@ static void arith(struct overflow_data *d, uintptr_t lhs, uintptr_t rhs, const c
     char a[64], b[64];
     value_text(d->type, lhs, a, sizeof a);
     value_text(d->type, rhs, b, sizeof b);
-    hil_finding("int-overflow in %s: %s %s %s overflows %s at %s:%u:%u", function_here(pc), a, op, b, d->type->name,
+    hil_finding("int-overflow in %s: %s %s %s overflows %s at %s:%u", function_here(pc), a, op, b, d->type->name,
                 AT(&d->loc));
 }
 
@@ -91,7 +91,7 @@ HIL_HIDDEN void __ubsan_handle_out_of_bounds(struct bounds_data *d, uintptr_t in
 {
     char i[64];
     value_text(d->index, index, i, sizeof i);
-    hil_finding("out-of-bounds in %s: index %s of %s at %s:%u:%u", function_here(__builtin_return_address(0)), i,
+    hil_finding("out-of-bounds in %s: index %s of %s at %s:%u", function_here(__builtin_return_address(0)), i,
                 d->array->name, AT(&d->loc));
 }
 
@@ -101,22 +101,28 @@ HIL_HIDDEN void __ubsan_handle_shift_out_of_bounds(struct shift_data *d, uintptr
     char a[64], b[64];
     value_text(d->lhs, lhs, a, sizeof a);
     value_text(d->rhs, rhs, b, sizeof b);
-    hil_finding("shift-out-of-bounds in %s: %s << or >> %s (%s) at %s:%u:%u", function_here(__builtin_return_address(0)),
+    hil_finding("shift-out-of-bounds in %s: %s << or >> %s (%s) at %s:%u", function_here(__builtin_return_address(0)),
                 a, b, d->lhs->name, AT(&d->loc));
 }
 
 struct location_only { struct location loc; };
 static void simple(const char *kind, const struct location *loc, void *pc)
 {
-    hil_finding("%s in %s: at %s:%u:%u", kind, function_here(pc), AT(loc));
+    hil_finding("%s in %s: at %s:%u", kind, function_here(pc), AT(loc));
 }
 
 struct type_mismatch_data { struct location loc; const struct type *type; unsigned char log_alignment, kind; };
 HIL_HIDDEN void __ubsan_handle_type_mismatch_v1(struct type_mismatch_data *d, uintptr_t pointer)
 {
-    hil_finding("%s in %s: %s pointer %#lx for %s at %s:%u:%u", pointer ? "misaligned-access" : "null-pointer",
-                function_here(__builtin_return_address(0)), pointer ? "misaligned" : "null", (unsigned long)pointer,
-                d->type->name, AT(&d->loc));
+    const char *fn = function_here(__builtin_return_address(0));
+    if (!pointer)
+        hil_finding("null-pointer in %s: a null pointer to %s used at %s:%u", fn, d->type->name, AT(&d->loc));
+    else if (d->log_alignment && (pointer & ((1u << d->log_alignment) - 1)))
+        hil_finding("misaligned-access in %s: pointer %#lx for %s at %s:%u", fn, (unsigned long)pointer,
+                    d->type->name, AT(&d->loc));
+    else   /* the object-size check: an access beyond the object the pointer points into */
+        hil_finding("out-of-bounds in %s: an access to %s beyond its object at %s:%u", fn, d->type->name,
+                    AT(&d->loc));
 }
 
 HIL_HIDDEN void __ubsan_handle_builtin_unreachable(struct location_only *d) { simple("unreachable", &d->loc, __builtin_return_address(0)); }
