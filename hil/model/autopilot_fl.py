@@ -26,10 +26,15 @@ Eq. 6.14 (and Appendix B) write theta_0 = asin(B / R) for A >= 0, which is the s
 and theta_0 + pi for A < 0, which is not (its sine is -B/R); ``pi - asin(B/R)`` is used
 there, so that 6.11 holds (docs/design.md). Where an inequality fails, the first-order
 expansion of that equation about phi = 0 (``L phi / (m V_in cos gamma) = -a_chi ...``) or
-theta = 0 (``A theta + B = m (v + g)``) is solved instead. The system is triangular:
-6.4 does not involve theta, so phi is found first, saturated, and 6.11 is solved with
-that bank (the bank the aircraft will fly; Appendix B uses the measured bank). Both
-commands are then saturated (ch. 6.1.3: 45 deg bank, 20 deg pitch).
+theta = 0 (``A theta + B = m (v + g)``) is solved instead. Both commands are then
+saturated (ch. 6.1.3: 45 deg bank, 20 deg pitch).
+
+The bank in B is the bank the aircraft has now (``FlInputs.phi_rad``, measured), not the
+one being commanded: eq. 6.8 is the vertical acceleration of the present state, and
+Appendix B's ``autopilot`` builds ``B1`` from ``state(4)``. The two part whenever the
+FS-8 has not yet reached the command (it takes about a second and overshoots), and the
+commanded bank then puts the lift where it is not: on the bench's default square that
+dives the aircraft into the ground in the first turn (docs/design.md).
 """
 from __future__ import annotations
 
@@ -61,6 +66,7 @@ class FlInputs:
     lift_n: float
     drag_n: float
     alpha_rad: float
+    phi_rad: float               # the bank the aircraft has now (B of eq. 6.11)
     v_in_mps: float
     gamma_rad: float
     course_rad: float
@@ -77,7 +83,7 @@ class FlCommand:
     bank_rad: float          # saturated
     pitch_rad: float         # saturated
     bank_raw_rad: float      # solution of 6.4 (exact or first order), before saturation
-    pitch_raw_rad: float     # solution of 6.11 with the saturated bank, before saturation
+    pitch_raw_rad: float     # solution of 6.11 at the measured bank, before saturation
     bank_exact: bool         # second inequality of 6.12 held
     pitch_exact: bool        # first inequality of 6.12 held
     v_m_s2: float            # the commanded z1_ddot, eq. 6.10
@@ -160,8 +166,9 @@ class FlAutopilot:
     def command(self, inputs: FlInputs, bank_override_rad: float | None = None) -> FlCommand:
         """Bank and pitch commands.
 
-        ``bank_override_rad`` replaces the bank of eq. 6.4 (in 6.11 and in the output): the
-        altitude-hold experiment of fig. 6.9 prescribes the bank.
+        Eq. 6.11 is solved at the measured bank ``inputs.phi_rad``. ``bank_override_rad``
+        replaces the bank command of eq. 6.4 (the altitude-hold experiment of fig. 6.9
+        prescribes the bank); 6.11 still takes the bank the aircraft has.
         """
         g = self.gains
         err = wrap_pi(inputs.course_rad - inputs.course_cmd_rad) - inputs.rate_term_rad
@@ -170,6 +177,6 @@ class FlAutopilot:
         phi = saturate(phi_raw, g.max_bank_rad) if bank_override_rad is None else bank_override_rad
         v = self.altitude_accel_cmd(inputs)
         theta_raw, theta_exact = pitch_solution(v, inputs.mass_kg, inputs.g_m_s2, inputs.thrust_n,
-                                                inputs.lift_n, inputs.drag_n, inputs.alpha_rad, phi)
+                                                inputs.lift_n, inputs.drag_n, inputs.alpha_rad, inputs.phi_rad)
         return FlCommand(phi, saturate(theta_raw, g.max_pitch_rad), phi_raw, theta_raw, phi_exact,
                          theta_exact, v)

@@ -91,8 +91,8 @@ class DesignComputer:
             lift, drag = af.lift_drag_n(m.airspeed_mps, alpha)
             gamma, _ = self.observer.update(m.t_s, m.alt_msl_m, ObserverInputs(
                 lift, drag, m.thrust_n, m.theta_rad, m.phi_rad, v_in))
-        inputs = FlInputs(af.mass_kg, af.g_m_s2, m.thrust_n, lift, drag, alpha, v_in, gamma, m.course_rad,
-                          guide.course_field_rad, m.alt_msl_m, self.alt_cmd_m, guide.rate_term_rad)
+        inputs = FlInputs(af.mass_kg, af.g_m_s2, m.thrust_n, lift, drag, alpha, m.phi_rad, v_in, gamma,
+                          m.course_rad, guide.course_field_rad, m.alt_msl_m, self.alt_cmd_m, guide.rate_term_rad)
         out = autopilot.command(inputs)
         return DesignCommand(out.pitch_rad, out.bank_rad, guide, gamma, alpha, out.pitch_exact, out.bank_exact)
 

@@ -131,8 +131,8 @@ class TwoStageEstimator:
 
 def _fl_inputs(flight: Flight, m, alpha, gamma, lift, drag, course_cmd, alt_cmd) -> FlInputs:
     af = flight.airframe
-    return FlInputs(af.mass_kg, af.g_m_s2, flight.thrust_n, lift, drag, alpha, m.inertial_speed_mps, gamma,
-                    m.course_rad, course_cmd, m.alt_msl_m, alt_cmd)
+    return FlInputs(af.mass_kg, af.g_m_s2, flight.thrust_n, lift, drag, alpha, m.phi_rad, m.inertial_speed_mps,
+                    gamma, m.course_rad, course_cmd, m.alt_msl_m, alt_cmd)
 
 
 # -- figures of merit ---------------------------------------------------------------------

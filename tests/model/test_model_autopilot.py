@@ -13,8 +13,8 @@ DEG = math.radians
 
 
 def inputs(**kw):
-    base = dict(mass_kg=M, g_m_s2=G, thrust_n=11.0, lift_n=132.5, drag_n=11.1, alpha_rad=DEG(3.3), v_in_mps=27.88,
-                gamma_rad=0.0, course_rad=0.0, course_cmd_rad=0.0, alt_m=200.0, alt_cmd_m=200.0)
+    base = dict(mass_kg=M, g_m_s2=G, thrust_n=11.0, lift_n=132.5, drag_n=11.1, alpha_rad=DEG(3.3), phi_rad=0.0,
+                v_in_mps=27.88, gamma_rad=0.0, course_rad=0.0, course_cmd_rad=0.0, alt_m=200.0, alt_cmd_m=200.0)
     base.update(kw)
     return FlInputs(**base)
 
@@ -33,16 +33,16 @@ def condition_6_12(inp, phi, v, a_chi):
 
 @settings(max_examples=300, deadline=None)
 @given(thrust=num(0.0, 40.0), lift=num(20.0, 250.0), drag=num(2.0, 40.0), alpha=num(-0.15, 0.25),
-       gamma=num(-0.3, 0.3), course_err=num(-3.1, 3.1), dh=num(-50.0, 50.0), a_chi=num(0.05, 1.0),
-       k1=num(0.05, 2.0), k2=num(0.1, 3.0))
-def test_fl_solves_6_4_and_6_11_where_6_12_holds_and_falls_back_where_not(thrust, lift, drag, alpha, gamma,
+       phi=num(-1.2, 1.2), gamma=num(-0.3, 0.3), course_err=num(-3.1, 3.1), dh=num(-50.0, 50.0),
+       a_chi=num(0.05, 1.0), k1=num(0.05, 2.0), k2=num(0.1, 3.0))
+def test_fl_solves_6_4_and_6_11_where_6_12_holds_and_falls_back_where_not(thrust, lift, drag, alpha, phi, gamma,
                                                                             course_err, dh, a_chi, k1, k2):
-    # The raw solutions are checked; 6.11 is solved at the saturated bank the law flies.
+    # The raw solutions are checked; 6.11 is solved at the measured bank phi.
     ap = FlAutopilot(FlGains(a_chi, k1, k2, math.pi, math.pi))
-    inp = inputs(thrust_n=thrust, lift_n=lift, drag_n=drag, alpha_rad=alpha, gamma_rad=gamma,
+    inp = inputs(thrust_n=thrust, lift_n=lift, drag_n=drag, alpha_rad=alpha, phi_rad=phi, gamma_rad=gamma,
                  course_rad=course_err, alt_m=200.0 + dh)
     cmd = ap.command(inp)
-    pitch_ok, bank_ok = condition_6_12(inp, cmd.bank_rad, cmd.v_m_s2, a_chi)
+    pitch_ok, bank_ok = condition_6_12(inp, phi, cmd.v_m_s2, a_chi)
     assert cmd.bank_exact == bank_ok and cmd.pitch_exact == pitch_ok
     if bank_ok:
         assert cmd.bank_raw_rad == cmd.bank_rad
@@ -52,10 +52,10 @@ def test_fl_solves_6_4_and_6_11_where_6_12_holds_and_falls_back_where_not(thrust
         lhs = lift * cmd.bank_raw_rad / (M * inp.v_in_mps * math.cos(gamma))
         assert lhs == pytest.approx(-a_chi * course_err, rel=1e-9, abs=1e-12)
     if pitch_ok:
-        assert residual_6_11(cmd.pitch_raw_rad, cmd.bank_rad, cmd.v_m_s2, inp) == pytest.approx(0.0, abs=1e-9)
+        assert residual_6_11(cmd.pitch_raw_rad, phi, cmd.v_m_s2, inp) == pytest.approx(0.0, abs=1e-9)
     else:
         # First order about theta = 0: A theta + B = m (v + g).
-        a, b = pitch_coefficients(thrust, lift, drag, alpha, cmd.bank_rad)
+        a, b = pitch_coefficients(thrust, lift, drag, alpha, phi)
         if a == 0.0:    # no theta in the expansion either: the law gives level pitch
             assert cmd.pitch_raw_rad == 0.0
             return
@@ -84,6 +84,28 @@ def test_theta0_for_negative_A_solves_6_11_where_the_printed_6_14_does_not():
     r = math.hypot(a, b)
     printed = math.asin(M * (v + G) / r) - (math.asin(b / r) + math.pi)
     assert abs(residual_6_11(printed, phi, v, inp)) > 1.0
+
+
+def test_6_11_takes_the_measured_bank_not_the_commanded_one():
+    # Trim-like forces (T 11.0 N, L 132.5 N, D 11.1 N, alpha 3.3 deg), wings level now,
+    # a course error that commands about 40 deg of bank, and 3 m too high with k1 = 0.1:
+    # v = -0.3 m/s^2 (eq. 6.10), m (v + g) = 13.5 * 9.51 = 128.385 N.
+    # Eq. 6.11 at the measured phi = 0 (worked by hand):
+    #   A = 11.0 - 11.1 cos(3.3 deg) + 132.5 sin(3.3 deg) = 11.0 - 11.0816 + 7.6272 = 7.5456 N
+    #   B = 11.1 sin(3.3 deg) + 132.5 cos(3.3 deg)        = 0.6390 + 132.2803   = 132.9193 N
+    #   R = 133.133 N >= 128.385 N: the exact branch (6.13), with sin(1.30) = 0.96356,
+    #   asin(128.385 / 133.133) = asin(0.96433) = 1.30 + (0.96433 - 0.96356) / cos(1.30) = 1.3029,
+    #   atan2(B, A) = pi/2 - atan(7.5456 / 132.9193) = 1.5708 - 0.0567 = 1.5141,
+    #   theta = 1.3029 - 1.5141 = -0.2112 rad (-12.1 deg).
+    # At the commanded 40 deg, B cos(40 deg) = 101.8 N and R = 102.1 N < 128.385 N: the
+    # first-order branch, (128.385 - 101.8) / 7.545 = 3.5 rad, saturated at +20 deg.
+    ap = FlAutopilot(FlGains(0.25, 0.1, 0.7, DEG(45), DEG(20)))
+    cmd = ap.command(inputs(course_cmd_rad=0.905, alt_m=203.0))
+    assert cmd.bank_rad == pytest.approx(DEG(40.0), abs=DEG(0.5))      # sin(phi) = 0.25 * 0.905 * 13.5 * 27.88 / 132.5
+    assert cmd.v_m_s2 == pytest.approx(-0.3, abs=1e-12)
+    assert cmd.pitch_exact
+    assert cmd.pitch_raw_rad == pytest.approx(-0.2112, abs=3e-4)     # the hand value, to its 4 digits
+    assert cmd.pitch_rad == cmd.pitch_raw_rad                      # inside the 20 deg limit
 
 
 def test_saturation_and_bank_fallback_beyond_90_deg():

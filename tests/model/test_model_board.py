@@ -114,3 +114,16 @@ def test_truth_measurements_need_the_world():
     m = truth_measurements(world, 0.0)
     assert m.gamma_rad == pytest.approx(0.0, abs=1e-9) and m.airspeed_mps == pytest.approx(27.88)
     assert m.alpha_rad == pytest.approx(m.theta_rad, abs=1e-12)     # trimmed level flight: theta = alpha
+
+
+def test_fl_model_flies_the_default_square_without_ground_impact(tmp_path):
+    # Eq. 6.11 at the measured bank (Appendix B's B1 with state(4)): the FS-8 lags and
+    # overshoots the bank command at 1 Hz, and 6.11 at the commanded bank put the lift where
+    # it was not, diving the aircraft into the ground in the first turns (42 s, 3 switches).
+    cfg = bench_config("board.kind=model", "model.autopilot=fl", "model.measurements=truth")
+    result = run_bench(cfg, tmp_path / "fl")
+    assert result.error is None
+    s = result.summary
+    assert s["crashed_at_s"] is None and s["epochs"] == cfg.scenario.duration_s
+    # Every leg of the square: one switch per waypoint after the first.
+    assert len(s["waypoint_switches"]) == len(s["waypoints"]) - 1
