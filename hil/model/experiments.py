@@ -16,6 +16,7 @@ JSON. docs/design.md sets each beside the thesis's figure.
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -55,9 +56,11 @@ class ExperimentResult:
     params: dict
     series: dict = field(default_factory=dict)     # name -> np.ndarray (t_s first)
     figures: dict = field(default_factory=dict)    # figures of merit (JSON)
+    claims: list = field(default_factory=list)     # hil.model.claims.evaluate rows
 
     def to_json_dict(self) -> dict:
-        return {"experiment": self.name, "title": self.title, "params": self.params, "figures": self.figures}
+        return {"experiment": self.name, "title": self.title, "params": self.params, "figures": self.figures,
+                "thesis_claims": self.claims}
 
 
 # -- the flight ---------------------------------------------------------------------------
@@ -257,11 +260,20 @@ def fig6_4(duration_s: float = 40.0, a_chi: float = 0.25, k1: float = 0.18, k2: 
                              "course_step_deg": course_step_deg, "alt_step_m": alt_step_m}, s, figures)
 
 
+def _trimmed_pi(flight: Flight, kp_pitch: float, ki_pitch: float) -> AltitudeHoldPI:
+    """The PI altitude hold with its integral holding the trim pitch: the experiment starts
+    trimmed, as the FL law (which solves for the trim pitch) does; from a zero integral the
+    PI would first pitch 3.3 deg below trim and lose some 3 m before it caught up."""
+    alt = AltitudeHoldPI(kp_pitch, ki_pitch, MAX_PITCH_RAD)
+    alt.integral_m_s = flight.world.state[4] / ki_pitch
+    return alt
+
+
 def _heading_step(step_deg: float, kp_roll: float, duration_s: float) -> dict:
     """P heading hold (6.29) for one step of the desired ground track, PI altitude hold."""
     fl = Flight()
     heading = HeadingHoldP(kp_roll, MAX_BANK_RAD)
-    alt = AltitudeHoldPI(FIRMWARE_KP_PITCH, FIRMWARE_KI_PITCH, MAX_PITCH_RAD)
+    alt = _trimmed_pi(fl, FIRMWARE_KP_PITCH, FIRMWARE_KI_PITCH)
     chi_cmd = math.radians(step_deg)
     rec = Recorder()
     unwrapped = 0.0
@@ -331,7 +343,7 @@ def _altitude_hold(controller: str, alt_cmd_m: float, bank_of_t: Callable[[float
     if controller == "fl":
         ap = FlAutopilot(fl_gains)
     else:
-        alt = AltitudeHoldPI(*pi_gains, MAX_PITCH_RAD)
+        alt = _trimmed_pi(fl, *pi_gains)
     rec = Recorder()
     while fl.t_s < duration_s - 1e-9:
         m = fl.truth()
@@ -342,21 +354,55 @@ def _altitude_hold(controller: str, alt_cmd_m: float, bank_of_t: Callable[[float
                                bank_override_rad=bank).pitch_rad
         else:
             pitch = alt.pitch_rad(m.t_s, m.alt_msl_m, alt_cmd_m)
-        rec.add(t_s=m.t_s, h_m=m.alt_msl_m, phi_deg=math.degrees(m.phi_rad), pitch_cmd_deg=math.degrees(pitch))
+        rec.add(t_s=m.t_s, h_m=m.alt_msl_m, phi_deg=math.degrees(m.phi_rad), pitch_cmd_deg=math.degrees(pitch),
+                bank_cmd_deg=math.degrees(bank))
         fl.command(pitch, bank)
         fl.step()
     return rec.arrays()
 
 
-#: FL altitude gains for fig. 6.8/6.9: z'' = -k1 z - k2 z' with omega_n = 0.84 rad/s and
-#: damping 0.8, a 10-90 % rise time of 3 s ("tuned for 3 second rise time").
-FIG6_8_K1, FIG6_8_K2 = 0.84 ** 2, 2 * 0.8 * 0.84
+#: Fig. 6.8's caption: both altitude holds "tuned for 3 second rise time" (10-90 %).
+RISE_TARGET_S = 3.0
+#: FL altitude loop z'' = -k1 z - k2 z' tuned with damping 0.8 (k1 = omega^2, k2 = 1.6 omega);
+#: PI tuned with the firmware build's ratio ki / kp = 0.12 1/s. The thesis gives neither.
+FL_DAMPING = 0.8
+PI_KI_OVER_KP = FIRMWARE_KI_PITCH / FIRMWARE_KP_PITCH
+
+
+def _wings_level_rise_s(controller: str, gain: float, alt_step_m: float, duration_s: float) -> float:
+    """10-90 % rise (s) of the wings-level altitude step with the FL omega or the PI kp ``gain``."""
+    fl_gains = FlGains(0.25, gain ** 2, 2 * FL_DAMPING * gain, MAX_BANK_RAD, MAX_PITCH_RAD)
+    s = _altitude_hold(controller, START_ALT_M + alt_step_m, lambda t: 0.0, duration_s, fl_gains,
+                       (gain, PI_KI_OVER_KP * gain))
+    rise = step_metrics(s["t_s"], s["h_m"], START_ALT_M, START_ALT_M + alt_step_m)["rise_time_s"]
+    return math.inf if rise is None else rise
+
+
+@functools.cache
+def tuned_altitude_gains(alt_step_m: float = 10.0, duration_s: float = 30.0) -> tuple[FlGains, tuple[float, float]]:
+    """FL and PI altitude gains tuned in the 6-DOF for a 3 s rise of the wings-level step.
+
+    Bisection on the FL omega (0.3-3 rad/s) and on the PI kp (0.005-0.1 rad/m); a larger
+    gain rises faster. Deterministic: the same world and step every time.
+    """
+    tuned = []
+    for controller, lo, hi in (("fl", 0.3, 3.0), ("pi", 0.005, 0.1)):
+        for _ in range(30):
+            mid = 0.5 * (lo + hi)
+            if _wings_level_rise_s(controller, mid, alt_step_m, duration_s) > RISE_TARGET_S:
+                lo = mid
+            else:
+                hi = mid
+        tuned.append(0.5 * (lo + hi))
+    omega, kp = tuned
+    return (FlGains(0.25, omega ** 2, 2 * FL_DAMPING * omega, MAX_BANK_RAD, MAX_PITCH_RAD),
+            (kp, PI_KI_OVER_KP * kp))
 
 
 def fig6_8(alt_step_m: float = 10.0, duration_s: float = 30.0) -> ExperimentResult:
-    """FL vs PI altitude hold: a step in desired altitude in wings-level flight."""
-    gains = FlGains(0.25, FIG6_8_K1, FIG6_8_K2, MAX_BANK_RAD, MAX_PITCH_RAD)
-    pi = (FIRMWARE_KP_PITCH, FIRMWARE_KI_PITCH)
+    """FL vs PI altitude hold: a step in desired altitude in wings-level flight, both tuned
+    for a 3 s rise (:func:`tuned_altitude_gains`)."""
+    gains, pi = tuned_altitude_gains(alt_step_m, duration_s)
     series, figures = {}, {}
     for name in ("fl", "pi"):
         s = _altitude_hold(name, START_ALT_M + alt_step_m, lambda t: 0.0, duration_s, gains, pi)
@@ -365,27 +411,31 @@ def fig6_8(alt_step_m: float = 10.0, duration_s: float = 30.0) -> ExperimentResu
         series[f"pitch_cmd_deg_{name}"] = s["pitch_cmd_deg"]
         figures[name] = step_metrics(s["t_s"], s["h_m"], START_ALT_M, START_ALT_M + alt_step_m)
     return ExperimentResult("fig6.8", "Altitude hold: step in desired altitude, wings level",
-                            {"alt_step_m": alt_step_m, "fl_k1": FIG6_8_K1, "fl_k2": FIG6_8_K2,
-                             "pi_kp_pitch": pi[0], "pi_ki_pitch": pi[1], "max_pitch_deg": 20.0},
+                            {"alt_step_m": alt_step_m, **_gain_params(gains, pi), "max_pitch_deg": 20.0},
                             series, figures)
 
 
+def _gain_params(gains: FlGains, pi: tuple[float, float]) -> dict:
+    return {"fl_k1": round(gains.k1, 5), "fl_k2": round(gains.k2, 5), "pi_kp_pitch": round(pi[0], 6),
+            "pi_ki_pitch": round(pi[1], 6), "tuned_for_rise_s": RISE_TARGET_S}
+
+
 def fig6_9(duration_s: float = 20.0) -> ExperimentResult:
-    """FL vs PI altitude hold while the aircraft banks as phi(t) = 45 deg sin t."""
-    gains = FlGains(0.25, FIG6_8_K1, FIG6_8_K2, MAX_BANK_RAD, MAX_PITCH_RAD)
-    pi = (FIRMWARE_KP_PITCH, FIRMWARE_KI_PITCH)
+    """FL vs PI altitude hold while the aircraft banks as phi(t) = 45 deg sin t, with the
+    gains of fig. 6.8."""
+    gains, pi = tuned_altitude_gains()
     series, figures = {}, {}
     for name in ("fl", "pi"):
         s = _altitude_hold(name, START_ALT_M, lambda t: math.radians(45.0) * math.sin(t), duration_s, gains, pi)
         series["t_s"] = s["t_s"]
         series[f"h_m_{name}"] = s["h_m"]
         series[f"phi_deg_{name}"] = s["phi_deg"]
+        series["bank_cmd_deg"] = s["bank_cmd_deg"]
         dev = s["h_m"] - START_ALT_M
         figures[name] = {"altitude_deviation_m": _stats(dev),
                          "altitude_deviation_ft_max": round(float(np.max(np.abs(dev))) / 0.3048, 3)}
     return ExperimentResult("fig6.9", "Altitude hold: phi(t) = 45 deg sin t",
-                            {"bank": "45 deg sin t", "fl_k1": FIG6_8_K1, "fl_k2": FIG6_8_K2,
-                             "pi_kp_pitch": pi[0], "pi_ki_pitch": pi[1]}, series, figures)
+                            {"bank": "45 deg sin t", **_gain_params(gains, pi)}, series, figures)
 
 
 _RUNNERS: dict[str, Callable[[], ExperimentResult]] = {
@@ -397,7 +447,10 @@ def run_experiment(name: str) -> ExperimentResult:
     """Run one of :data:`EXPERIMENTS`."""
     if name not in _RUNNERS:
         raise ValueError(f"unknown experiment {name!r}; expected one of {', '.join(EXPERIMENTS)}")
-    return _RUNNERS[name]()
+    from hil.model.claims import evaluate
+    result = _RUNNERS[name]()
+    result.claims = evaluate(result)
+    return result
 
 
 def write_experiment(result: ExperimentResult, out_dir: Path) -> list[Path]:

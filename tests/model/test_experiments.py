@@ -68,3 +68,67 @@ def test_cli_writes_the_figure_and_its_json(tmp_path):
     assert set(data["figures"]["ground_track"]) == {"rise_time_s", "overshoot_pct", "settling_time_s", "steady_error"}
     bad = CliRunner().invoke(main, ["design", "fig9.9", "--out", str(tmp_path)])
     assert bad.exit_code == 2
+
+
+def test_claim_holds_within_its_interval_and_the_caption_lists_only_failures():
+    from hil.model.claims import Claim, caption
+    from hil.model.experiments import ExperimentResult
+    r = ExperimentResult("figX", "synthetic", {}, {"t_s": np.array([0.0, 1.0]), "y": np.array([-2.0, 3.0])},
+                         {"rise_time_s": 3.2})
+    rise = Claim("rise", "a 3 s rise", "p. 1", "s", lambda r: r.figures["rise_time_s"], 2.7, 3.3)
+    axis = Claim("axis", "y within +-2", "fig. X", "-", lambda r: (float(r.series["y"].min()),
+                                                                   float(r.series["y"].max())), -2.0, 2.0)
+    rows = [rise.evaluate(r), axis.evaluate(r)]
+    assert rows[0]["holds"] and rows[0]["measured"] == 3.2
+    assert not rows[1]["holds"] and rows[1]["measured"] == [-2.0, 3.0]     # 3 > 2: off the axis
+    assert caption(rows) == "Does not hold: y within +-2 (fig. X): measured -2 to 3 -"
+
+
+def test_every_figure_has_claims_with_a_page_or_equation():
+    from hil.model.claims import CLAIMS
+    from hil.model.experiments import EXPERIMENTS
+    assert set(CLAIMS) == set(EXPERIMENTS)
+    for claims in CLAIMS.values():
+        assert claims and all("p. " in c.source or "eq" in c.source for c in claims)
+        assert len({c.key for c in claims}) == len(claims)
+
+
+def test_observer_peaking_is_that_of_eq_6_25_alone():
+    # The estimate's peak is not a plotting or integration artefact: the linear error
+    # dynamics of eq. 6.25 (a = 0), e_gamma' = -eps e_h, e_h' = V e_gamma - eps_h e_h, from
+    # Appendix B's initial errors (-15 deg, -5 m) peak at e_gamma = +77.0 deg at 0.075 s,
+    # so gamma_hat = gamma - e_gamma dips to about -77 deg, far off the thesis's +-15 deg axis.
+    from scipy.linalg import expm
+    a = np.array([[0.0, -10.0], [START_AIRSPEED_MPS, -20.0]])
+    t = np.arange(0.0, 0.5, 1e-3)
+    e = np.array([expm(a * tt) @ [math.radians(-15.0), -5.0] for tt in t])
+    peak_deg = math.degrees(e[:, 0].max())
+    r = run_experiment("fig6.3")
+    # 2 deg: the perturbation terms the observer drops and the alpha estimate (eq. 6.16).
+    assert r.figures["gamma_hat_peaking_deg"] == pytest.approx(-peak_deg, abs=2.0)
+    rows = {c["key"]: c for c in r.claims}
+    assert not rows["gamma_hat_on_axis"]["holds"] and rows["gamma_on_axis"]["holds"]
+
+
+def test_fig6_8_both_altitude_holds_are_tuned_for_the_3_s_rise_of_the_caption():
+    r = run_experiment("fig6.8")
+    for name in ("fl", "pi"):
+        assert r.figures[name]["rise_time_s"] == pytest.approx(3.0, abs=0.05)   # the bisection's target
+    rows = {c["key"]: c for c in r.claims}
+    assert rows["fl_rise_3s"]["holds"] and rows["pi_rise_3s"]["holds"]
+
+
+def test_fig6_9_plots_what_it_compares_and_the_json_carries_the_claims(tmp_path):
+    res = CliRunner().invoke(main, ["design", "fig6.9", "--out", str(tmp_path)])
+    assert res.exit_code == 0, res.output
+    data = json.loads((tmp_path / "fig6_9.json").read_text())
+    assert [c["key"] for c in data["thesis_claims"]] == ["fl_under_3ft", "pi_under_3ft"]
+    for c in data["thesis_claims"]:
+        # holds exactly when the measured maximum is under 3 ft (p. 38)
+        ft = data["figures"][c["key"][:2]]["altitude_deviation_ft_max"]
+        assert c["holds"] == (ft <= 3.0) and c["measured"] == pytest.approx(ft, abs=1e-3)
+    from hil.model.experiment_plots import figure_for
+    r = run_experiment("fig6.9")
+    fig = figure_for(r)
+    labels = [[line.get_label() for line in ax.get_lines()] for ax in fig.axes]
+    assert labels == [["Desired", "FL", "PI"], ["Prescribed (45 deg sin t)", "FL run", "PI run"]]
