@@ -23,6 +23,7 @@ board           the design as a board behind the bench's board handle (io protoc
                 memory)
 experiments     the chapter 6 figures in the 6-DOF world (``experiment_plots`` draws
                 them, ``cli`` is ``hil design``)
+claims          what the thesis says of each figure, checked against the experiment
 
 Nothing here imports ``firmware_model``: the design knows the firmware only through
 the thesis and the bytes on the links.

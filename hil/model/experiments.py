@@ -11,7 +11,8 @@ altitude at every step). The start is trimmed level flight at 27.88 m/s, 200 m, 
 north, as Appendix B's ``mainScript``.
 
 :func:`run_experiment` returns an :class:`ExperimentResult` (time series, figures of
-merit, the parameters used); :func:`write_experiment` draws the figure and writes the
+merit, the parameters used, and the thesis's claims about the figure checked against
+them, :mod:`hil.model.claims`); :func:`write_experiment` draws the figure and writes the
 JSON. docs/design.md sets each beside the thesis's figure.
 """
 from __future__ import annotations
