@@ -147,3 +147,25 @@ def test_level_trim_is_the_edge_of_6_12():
     assert exact_down and down < theta_star
     assert not exact_up and up == pytest.approx((M * (0.2 + G) - b) / a)
     assert up - theta_star > math.radians(10)     # 0.2 m/s^2 asked for: over 10 deg above trim
+
+
+def test_at_trim_R_exceeds_m_g_by_the_elevator_lift_the_design_leaves_out():
+    # In steady level flight the thrust and aerodynamic forces balance the weight, so the
+    # force 6.11 rotates has size R = m g exactly when L and D are the true forces; the
+    # design's L leaves out the elevator term (C_L_de de q S, eq. 3.9), so its R exceeds
+    # m g by -C_L_de de q S, which makes trim the edge of 6.12 (docs/design.md).
+    from hil.dynamics.params import AEROSONDE as p
+    from hil.dynamics.trim import trim
+    from hil.model.aero import DesignAirframe
+    t = trim(27.88)
+    alpha, de = DEG(t.alpha_deg), DEG(t.elevator_deg)
+    lift, drag = DesignAirframe().lift_drag_n(27.88, alpha)
+    elevator_lift = p.half_rho_s * 27.88 ** 2 * p.c_lift_de_per_rad * de
+    mg = p.mass_kg * p.gravity_m_s2
+    r_design = math.hypot(*pitch_coefficients(t.thrust_n, lift, drag, alpha, 0.0))
+    r_true = math.hypot(*pitch_coefficients(t.thrust_n, lift + elevator_lift, drag, alpha, 0.0))
+    # 0.02 N: the drag's elevator term (C_D_de de q S = 0.07 N, seen through A / R = 6 %)
+    # and the trim residual.
+    assert r_true == pytest.approx(mg, abs=0.02)
+    assert r_design - mg == pytest.approx(-elevator_lift, abs=0.02)
+    assert -elevator_lift == pytest.approx(0.71, abs=0.01)     # 0.5 1.121 27.88^2 0.55 0.13 1.31 deg
