@@ -50,7 +50,7 @@ class Claim:
     def evaluate(self, result: ExperimentResult) -> dict:
         value = self.measure(result)
         values = value if isinstance(value, tuple) else (value,)
-        holds = all(v is not None and math.isfinite(v) and (self.low is None or v >= self.low)
+        holds = all(math.isfinite(v) and (self.low is None or v >= self.low)
                     and (self.high is None or v <= self.high) for v in values)
         measured = [round(float(v), 3) for v in values] if isinstance(value, tuple) else round(float(value), 3)
         return {"key": self.key, "claim": self.text, "source": self.source, "holds": bool(holds),
@@ -59,18 +59,23 @@ class Claim:
                 "high": None if self.high is None else round(self.high, 6)}
 
 
-def _range(name: str, after_s: float = 0.0) -> Callable[[ExperimentResult], tuple[float, float]]:
+def _range(*names: str) -> Callable[[ExperimentResult], tuple[float, float]]:
+    """(min, max) over the series ``names``."""
     def measure(r: ExperimentResult) -> tuple[float, float]:
-        y = r.series[name][r.series["t_s"] >= after_s]
-        return float(np.min(y)), float(np.max(y))
+        return (min(float(np.min(r.series[n])) for n in names), max(float(np.max(r.series[n])) for n in names))
     return measure
 
 
+def _lookup(figures: dict, path: tuple[str, ...]) -> Any:
+    for p in path:
+        figures = figures[p]
+    return figures
+
+
 def _figure(*path: str) -> Callable[[ExperimentResult], float]:
+    """A figure of merit; NaN (never holds) where it is None, e.g. a rise never reached."""
     def measure(r: ExperimentResult) -> float:
-        x: Any = r.figures
-        for p in path:
-            x = x[p]
+        x = _lookup(r.figures, path)
         return math.nan if x is None else float(x)
     return measure
 
@@ -78,10 +83,7 @@ def _figure(*path: str) -> Callable[[ExperimentResult], float]:
 def _steady_fraction(step_param: str, *path: str) -> Callable[[ExperimentResult], float]:
     """|steady error| at ``figures[path]`` as a fraction of the step ``params[step_param]``."""
     def measure(r: ExperimentResult) -> float:
-        x: Any = r.figures
-        for p in path:
-            x = x[p]
-        return abs(float(x["steady_error"])) / float(r.params[step_param])
+        return abs(float(_lookup(r.figures, path)["steady_error"])) / float(r.params[step_param])
     return measure
 
 
@@ -132,8 +134,7 @@ CLAIMS: dict[str, tuple[Claim, ...]] = {
         Claim("gamma_hat_on_axis", "estimated flight-path angle within the same axis", "fig. 6.3, p. 34", "deg",
               _range("gamma_hat_deg"), -15.0, 15.0),
         Claim("h_on_axis", "actual and estimated altitude within the 140-220 m axis", "fig. 6.3, p. 34", "m",
-              lambda r: (min(float(np.min(r.series["h_m"])), float(np.min(r.series["h_hat_m"]))),
-                         max(float(np.max(r.series["h_m"])), float(np.max(r.series["h_hat_m"])))), 140.0, 220.0),
+              _range("h_m", "h_hat_m"), 140.0, 220.0),
         Claim("gamma_converges", "the estimate converges to the actual flight-path angle (after 1 s within "
               "1.5 deg, 5 % of the axis)", "eqs. 6.20-6.25, p. 33", "deg",
               _figure("gamma_error_deg_after_1s", "max_abs"), None, 1.5),
