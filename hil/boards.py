@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import BinaryIO
 
-from hil.link import Link, LinkError, PtyLink, open_link
+from hil.link import Link, LinkError, PtyLink, open_link, read_sending
 from hil.link import io_protocol as iop
 
 
@@ -149,7 +149,9 @@ class BoardHandle:
         """Board lines that have arrived on io, as bytes, not yet consumed. A hello (after
         a reset) is noted as it is read."""
         assert self.io is not None
-        lines = self._lines.feed_lines(self.io.read(timeout_s))
+        # Queued uart0 bytes go out while we wait: a lock-step board drains uart0 only
+        # at a barrier, so a long run is delivered as the board takes it (hil/link/base.py).
+        lines = self._lines.feed_lines(read_sending(self.io, timeout_s, (self.uart0,)))
         for line in lines:
             if line[:2] == b"H ":
                 msg = iop.parse_board_line(line.decode("ascii", "replace"))
@@ -367,6 +369,7 @@ class EmulatedBoard(BoardHandle):
         if self._barriers_sent > self._acks_taken:
             self.collect(until_sync=0, last_barrier=True)
         self.io.write(iop.NEW_BOARD_LINE)
+        self.uart0.drop_pending()       # the renewed board drops what the old one never took
         self._new_exchange()
 
     def _wait_io(self, timeout_s: float) -> list:

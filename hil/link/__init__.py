@@ -4,7 +4,7 @@
 ``/dev/ttyUSB0``    a real port
 ``loop://``, ``spy://...``, ``socket://...``  any pyserial URL
 """
-from hil.link.base import Link, LinkClosed, LinkError
+from hil.link.base import Link, LinkClosed, LinkError, read_sending
 from hil.link.memory import MemoryLink
 from hil.link.pty_link import PtyLink
 from hil.link.serial_link import STANDARD_BAUD_RATES, SerialLink
@@ -28,4 +28,4 @@ def open_link(url: str, baud: int = 9600, name: str = "link") -> Link:
 
 
 __all__ = ["Link", "LinkClosed", "LinkError", "MemoryLink", "PtyLink", "SerialLink",
-           "STANDARD_BAUD_RATES", "open_link"]
+           "STANDARD_BAUD_RATES", "open_link", "read_sending"]

@@ -29,13 +29,15 @@ class MemoryLink(Link):
         a.peer, b.peer = b, a
         return a, b
 
-    def write(self, data: bytes) -> None:
+    def write_some(self, data: bytes) -> int:
+        """Deliver all of ``data`` at once (an in-memory pipe is never full)."""
         if self.closed or self.peer is None or self.peer.closed:
             raise LinkClosed(f"{self.name}: the other end is closed")
         if data:
             self.peer._inbox.append(bytes(data))
             if self.peer.on_receive is not None:
                 self.peer.on_receive()
+        return len(data)
 
     def read(self, timeout_s: float | None = 0.0) -> bytes:
         if self.closed:

@@ -6,7 +6,7 @@ import os
 import select
 import tty
 
-from hil.link.base import Link, LinkClosed
+from hil.link.base import Link, LinkClosed, read_sending
 
 
 def _reason(exc: OSError) -> str:
@@ -46,24 +46,20 @@ class PtyLink(Link):
     def fileno(self) -> int:
         return self.master_fd
 
-    def write(self, data: bytes) -> None:
+    def write_some(self, data: bytes) -> int:
         if self._closed:
             raise LinkClosed(f"{self.name}: closed")
-        view = memoryview(data)
-        while view:
-            try:
-                n = os.write(self.master_fd, view)
-            except BlockingIOError:
-                # The board is behind: wait until the pty buffer drains.
-                select.select([], [self.master_fd], [], None)
-                continue
-            except OSError as exc:
-                raise LinkClosed(f"{self.name}: {_reason(exc)}") from exc
-            view = view[n:]
+        try:
+            return os.write(self.master_fd, data)
+        except BlockingIOError:
+            return 0        # the pty buffer is full: the rest waits in the outbox
+        except OSError as exc:
+            raise LinkClosed(f"{self.name}: {_reason(exc)}") from exc
 
     def read(self, timeout_s: float | None = 0.0) -> bytes:
         if self._closed:
             raise LinkClosed(f"{self.name}: closed")
+        self.send_pending()
         try:
             return os.read(self.master_fd, 65536)
         except BlockingIOError:
@@ -72,6 +68,8 @@ class PtyLink(Link):
             raise LinkClosed(f"{self.name}: the board side closed ({_reason(exc)})") from exc
         if timeout_s == 0.0:
             return b""
+        if self.pending_out and timeout_s is not None:
+            return read_sending(self, timeout_s)    # the outbox goes out while we wait
         ready, _, _ = select.select([self.master_fd], [], [], timeout_s)
         if not ready:
             return b""

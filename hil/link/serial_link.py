@@ -1,6 +1,8 @@
 """A real serial port, or anything pyserial opens by URL (``loop://``, ``spy://``, a pty path)."""
 from __future__ import annotations
 
+import select
+
 import serial
 
 from hil.config import STANDARD_BAUDS as STANDARD_BAUD_RATES
@@ -25,14 +27,27 @@ class SerialLink(Link):
         except Exception:  # loop:// and other URL handlers have no descriptor
             return None
 
-    def write(self, data: bytes) -> None:
+    def write_some(self, data: bytes) -> int:
+        fd = self.fileno()
         try:
-            self.port.write(data)
+            if fd is None:
+                # loop:// and other URL handlers queue in memory: never full.
+                return self.port.write(data) or 0
+            if not select.select([], [fd], [], 0)[1]:
+                return 0        # the driver's buffer is full: the rest waits in the outbox
+            # Writable: pyserial's write with a zero timeout hands over what the driver
+            # takes now and returns the count.
+            self.port.write_timeout = 0
+            try:
+                return self.port.write(data) or 0
+            finally:
+                self.port.write_timeout = None
         except (serial.SerialException, OSError) as exc:
             raise LinkClosed(f"{self.name}: {exc}") from exc
 
     def read(self, timeout_s: float | None = 0.0) -> bytes:
         try:
+            self.send_pending()
             waiting = self.port.in_waiting
             if waiting:
                 return self.port.read(waiting)
