@@ -38,7 +38,18 @@ def _kernel_loads_fast() -> bool:
     return native.entry_path() is not None
 
 
-def _worker(conn: multiprocessing.connection.Connection, warm: bool) -> None:
+def _worker(conn: multiprocessing.connection.Connection, warm: bool, parent_pid: int,
+            inherited: list) -> None:
+    # A worker dies with the sweep, and its board with it (PR_SET_PDEATHSIG, as for a
+    # board), even when the sweep is SIGKILLed and can stop nobody (docs/robustness.md).
+    from hil.boards import _die_with_parent
+    _die_with_parent()
+    if os.getppid() != parent_pid:
+        os._exit(1)                 # the sweep died before the line above: nobody to serve
+    # A forked worker holds copies of the parent's ends of its siblings' pipes: closed
+    # here, so that each pipe's only other end is the parent's and its death shows as EOF.
+    for other in inherited:
+        other.close()
     # The sweep's parent owns Ctrl-C: it stops the workers itself.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
@@ -61,10 +72,12 @@ class _Slot:
     kernel, bit for bit the same, and loads nothing.
     """
 
-    def __init__(self, ctx: ForkContext | SpawnContext, warm: bool = True):
+    def __init__(self, ctx: ForkContext | SpawnContext, warm: bool = True, siblings: list | None = None):
         self.conn, child = ctx.Pipe()
         self.warm = warm
-        self.proc = ctx.Process(target=_worker, args=(child, warm), daemon=True)
+        # Only a forked child inherits the siblings' pipes (a spawned one gets its own).
+        inherited = [s.conn for s in siblings or ()] if ctx.get_start_method() == "fork" else []
+        self.proc = ctx.Process(target=_worker, args=(child, warm, os.getpid(), inherited), daemon=True)
         self.proc.start()
         child.close()
         self.task: dict | None = None
@@ -113,10 +126,10 @@ class LocalPool(Executor):
         if warming:
             warmed_r, warmed_w = multiprocessing.Pipe(duplex=False)
             loader = threading.Thread(target=self._warm_parent, args=(warmed_w,), daemon=True)
-            self._slots.append(_Slot(self._ctx, warm=False))
+            self._slots.append(_Slot(self._ctx, warm=False, siblings=self._slots))
             loader.start()
         while len(self._slots) < n_slots and not warming:
-            self._slots.append(_Slot(self._ctx))
+            self._slots.append(_Slot(self._ctx, siblings=self._slots))
         busy = 0
         while pending or busy:
             for slot in self._slots:
@@ -137,7 +150,7 @@ class LocalPool(Executor):
                     warmed_r.close()
                     warming = False
                     while len(self._slots) < n_slots:
-                        self._slots.append(_Slot(self._ctx))
+                        self._slots.append(_Slot(self._ctx, siblings=self._slots))
                     continue
                 slot = watched
                 if slot.task is None:
@@ -155,7 +168,7 @@ class LocalPool(Executor):
                     if not slot.warm and not warming and pending:
                         # its first run is done and a warm worker can be had: swap
                         slot.stop()
-                        self._slots[self._slots.index(slot)] = _Slot(self._ctx)
+                        self._slots[self._slots.index(slot)] = _Slot(self._ctx, siblings=self._slots)
                     yield record
                     continue
                 # The worker died under this task: replace it, retry the task once.
@@ -167,7 +180,7 @@ class LocalPool(Executor):
                 if warming:
                     # No fork while the loader thread may hold an import lock.
                     loader.join()
-                self._slots[self._slots.index(slot)] = _Slot(self._ctx)
+                self._slots[self._slots.index(slot)] = _Slot(self._ctx, siblings=self._slots)
                 slot.conn.close()
                 if task["attempt"] < MAX_ATTEMPTS:
                     pending.appendleft(dict(task, attempt=task["attempt"] + 1))
