@@ -99,6 +99,11 @@ def sweep(sweep_file, workers, scheduler, out, resume, keep, progress_mode, map_
         if bar is not None:
             bar.__exit__(None, None, None)
     s = result.summary
+    resumed = s.get("resumed")
+    if resumed and (resumed["flown_again"] or resumed["torn_line_dropped"]):
+        torn = "; a torn last line of results.csv dropped" if resumed["torn_line_dropped"] else ""
+        click.echo(f"hil sweep: resumed: {resumed['kept']} runs kept, {resumed['flown_again']} lost or "
+                   f"errored runs flown again{torn}", err=True)
     if as_json:
         click.echo(json.dumps(s, indent=2, default=str))
     else:

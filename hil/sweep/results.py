@@ -3,9 +3,15 @@ sweep.json (the expanded spec, totals, pass rate, worst runs and how to repeat t
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
+from dataclasses import dataclass
 from pathlib import Path
+
+from hil.bounded import describe
+from hil.sweep.journal import AppendLog, replace_atomically, whole_lines
+from hil.sweep.spec import SweepError
 
 #: summary.json figures copied into results.csv, in this order (absent ones stay empty).
 SUMMARY_FIGURES = (
@@ -55,34 +61,120 @@ def row(record: dict, run, criteria_names: list[str]) -> dict:
 
 
 class ResultsTable:
-    """results.csv, appended to and flushed after every run."""
+    """results.csv: a header, then one whole line per run, synced as it lands
+    (:class:`hil.sweep.journal.AppendLog`)."""
 
     def __init__(self, path: Path, header: list[str]):
         self.path = path
         self.header = header
         fresh = not path.exists() or path.stat().st_size == 0
-        self._fh = open(path, "a", newline="")
-        self._csv = csv.DictWriter(self._fh, fieldnames=header, extrasaction="ignore")
+        self._log = AppendLog(path)
         if fresh:
-            self._csv.writeheader()
-            self._fh.flush()
+            self._log.append(self._line(dict(zip(header, header))))
+
+    def _line(self, row: dict) -> str:
+        text = io.StringIO()
+        csv.DictWriter(text, fieldnames=self.header, extrasaction="ignore").writerow(row)
+        return text.getvalue()
 
     def append(self, row: dict) -> None:
-        self._csv.writerow(row)
-        self._fh.flush()
+        """Append one run's row (raises OSError naming the file, leaving it whole)."""
+        self._log.append(self._line(row))
 
     def close(self) -> None:
-        self._fh.close()
+        self._log.close()
 
 
-def read_results(path: Path) -> tuple[list[str], list[dict]]:
-    """Header and rows of an existing results.csv ([] and [] when there is none)."""
-    if not path.is_file():
-        return [], []
-    with open(path, newline="") as fh:
-        reader = csv.DictReader(fh)
-        rows = [r for r in reader if r.get("run_id")]
-        return list(reader.fieldnames or []), rows
+@dataclass
+class Resumed:
+    """What ``--resume`` found in results.csv."""
+    #: Rows of runs with an outcome (passed or failed a criterion), one per run.
+    rows: list
+    #: Runs whose row says lost or errored: flown again.
+    again: int = 0
+    #: The last line had no newline (the sweep was killed, or the disk was full).
+    torn: bool = False
+    #: The file must be rewritten with ``rows`` only before new rows are appended.
+    rewrite: bool = False
+
+
+def _refuse(path: Path, where: str, problem: str) -> SweepError:
+    return SweepError(f"{path}: {where}: {problem}: cannot resume into it (another --out, or "
+                      "remove the line)")
+
+
+def resume_rows(path: Path, header: list[str], runs) -> Resumed:
+    """Read results.csv for ``--resume``: the rows to keep, and what is flown again.
+
+    A torn last line is dropped; rows of lost or errored runs (``lost`` 1, ``exit_code``
+    2 or 3) are dropped so that those runs fly again; a run with several rows keeps the
+    last.
+
+    Raises
+    ------
+    SweepError
+        The file cannot be read, is not UTF-8 CSV, has another header, or has a row that
+        is not one of ``runs``: the message names the file, the line and what is wrong.
+    """
+    try:
+        whole, tail = whole_lines(path)
+    except OSError as exc:
+        raise SweepError(f"{path}: cannot read: {describe(exc)}") from None
+    if not whole:
+        return Resumed([], torn=bool(tail), rewrite=bool(tail))
+    try:
+        text = whole.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise _refuse(path, f"byte {exc.start}", "not UTF-8 text") from None
+    reader = csv.reader(io.StringIO(text, newline=""))
+    by_id = {r.run_id: r for r in runs}
+    found: dict[str, dict] = {}
+    duplicates = 0
+    try:
+        if next(reader) != header:
+            raise SweepError(f"{path}: its columns are not this sweep's (another sweep file?): "
+                             "cannot resume into it")
+        for fields in reader:
+            if len(fields) != len(header):
+                raise _refuse(path, f"line {reader.line_num}", f"{len(fields)} fields, expected {len(header)}")
+            row = dict(zip(header, fields))
+            run = by_id.get(row["run_id"])
+            if run is None or row["index"] != str(run.index):
+                raise _refuse(path, f"line {reader.line_num}",
+                              f"run {row['index']!r} {row['run_id']!r} is not a run of this sweep")
+            duplicates += row["run_id"] in found
+            found[row["run_id"]] = row
+    except csv.Error as exc:
+        raise _refuse(path, f"line {reader.line_num}", f"not CSV ({exc})") from None
+    kept = [r for r in found.values() if r["lost"] != "1" and r["exit_code"] in ("0", "1")]
+    again = len(found) - len(kept)
+    return Resumed(kept, again=again, torn=bool(tail), rewrite=bool(tail or again or duplicates))
+
+
+def rewrite_results(path: Path, header: list[str], rows: list[dict]) -> None:
+    """Replace results.csv by ``header`` and ``rows``, atomically."""
+    text = io.StringIO()
+    out = csv.DictWriter(text, fieldnames=header, extrasaction="ignore")
+    out.writeheader()
+    out.writerows(rows)
+    replace_atomically(path, text.getvalue().encode("utf-8"))
+
+
+def keep_tracks(path: Path, run_ids: set) -> None:
+    """Keep in tracks.jsonl the whole, readable lines of ``run_ids`` only, atomically
+    (a torn or foreign line would break the tracks plot)."""
+    try:
+        whole, _ = whole_lines(path)
+    except OSError:
+        whole = b""             # unreadable: the plot draws the runs still to come
+    kept = []
+    for line in whole.splitlines(keepends=True):
+        try:
+            if json.loads(line).get("run_id") in run_ids:
+                kept.append(line)
+        except (ValueError, AttributeError):
+            continue
+    replace_atomically(path, b"".join(kept))
 
 
 def wilson_interval(passed: int, n: int, z: float = 1.959963984540054) -> tuple[float, float] | None:

@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Callable
 
 from hil.sweep import results as res
+from hil.sweep.journal import AppendLog
 from hil.sweep.spec import RunSpec, SweepError, SweepSpec, expand, load_sweep, validate
 
 
@@ -85,15 +86,19 @@ def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: s
                          "or choose another --out")
     crit = criteria_names(load_config(spec.base, spec.fixed))
     header = res.columns(spec.keys, list(crit))
-    old_header, old_rows = res.read_results(results_csv)
-    if old_rows and old_header != header:
-        raise SweepError(f"{results_csv}: its columns are not this sweep's (another sweep file?): "
-                         "cannot resume into it")
-    done_ids = {r["run_id"] for r in old_rows}
+    found = res.resume_rows(results_csv, header, runs) if resume else res.Resumed([])
+    if found.rewrite:
+        # Before anything is appended: the torn line and the rows of runs to fly again go.
+        res.rewrite_results(results_csv, header, found.rows)
+    if resume:
+        # A track is written before its row (the row is what makes a run done): the
+        # tracks of runs without a row, and any torn line, go.
+        res.keep_tracks(_tracks_path(out), {r["run_id"] for r in found.rows})
+    done_ids = {r["run_id"] for r in found.rows}
     todo = [r for r in runs if r.run_id not in done_ids]
     (out / "runs").mkdir(parents=True, exist_ok=True)
     table = res.ResultsTable(results_csv, header)
-    rows = list(old_rows)
+    rows = list(found.rows)
     by_index = {r.index: r for r in runs}
     tasks = [{"index": r.index, "run_id": r.run_id, "base": str(spec.base.resolve()),
               "overrides": list(r.overrides), "run_dir": str((out / "runs" / f"{r.index:05d}-{r.run_id}").resolve()),
@@ -101,17 +106,19 @@ def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: s
     t0 = clock.monotonic()
     interrupted = False
     try:
-        with open(_tracks_path(out), "a") as tracks:
+        tracks = AppendLog(_tracks_path(out))
+        try:
             for record in executor.run(tasks):
                 run = by_index[record["index"]]
                 row = res.row(record, run, list(crit))
+                tracks.append(json.dumps({"index": run.index, "run_id": run.run_id, "passed": row["passed"] == "1",
+                                          "track": record["track"]}) + "\n")
                 table.append(row)
                 rows.append(row)
-                tracks.write(json.dumps({"index": run.index, "run_id": run.run_id, "passed": row["passed"] == "1",
-                                         "track": record["track"]}) + "\n")
-                tracks.flush()
                 if on_record is not None:
                     on_record(record, len(rows), len(runs))
+        finally:
+            tracks.close()
     except KeyboardInterrupt:
         interrupted = True
     finally:
@@ -122,6 +129,8 @@ def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: s
             left.unlink(missing_ok=True)
     rows.sort(key=lambda r: int(r["index"]))
     summary = res.sweep_summary(spec, runs, rows, crit, executor.name, clock.monotonic() - t0, interrupted)
+    if resume:
+        summary["resumed"] = {"kept": len(found.rows), "flown_again": found.again, "torn_line_dropped": found.torn}
     res.write_json(out / "sweep.json", summary)
     if plots and rows:
         from hil.sweep.plots import plot_sweep
