@@ -350,6 +350,15 @@ def validate(spec: SweepSpec, runs: list[RunSpec]) -> None:
         with the configuration model's own message.
     """
     from hil.config import ConfigError, load_config
+    first_of: dict[str, RunSpec] = {}
+    for run in runs:
+        twin = first_of.setdefault(run.run_id, run)
+        if twin is not run:
+            # One run_id for two runs: --resume could never tell them apart, and a sweep
+            # that flew one would wait for the other forever.
+            same = ", ".join(f"{k} = {v!r}" for k, v in run.values.items())
+            raise SweepError(f"{spec.path}: runs {twin.index} and {run.index} are the same run ({same}): "
+                             "expected every run to differ in a swept value")
     try:
         load_config(spec.base, spec.fixed)
     except ConfigError as exc:
