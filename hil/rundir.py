@@ -10,6 +10,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from hil.outlock import DirLock, DirLocked
+
 #: Every file a run directory can hold, as the bench names them.
 RUN_OUTPUTS = (
     "summary.json", "summary.json.tmp", "epochs.csv", "states.csv", "uart0-rx.bin", "uart0-tx.bin",
@@ -23,6 +25,19 @@ class RunDirError(Exception):
     """The run directory cannot be used; the message says which path and why."""
 
 
+#: The locks of the run directories this process prepared, held until it exits (a run
+#: directory has one writer: docs/robustness.md).
+_HELD: dict[Path, DirLock] = {}
+
+
+def release_run_dir(path: str | Path) -> None:
+    """Give up the lock :func:`prepare_run_dir` took on ``path`` (a process that goes on
+    after its run, as a test does)."""
+    lock = _HELD.pop(Path(path).resolve(), None)
+    if lock is not None:
+        lock.release()
+
+
 def prepare_run_dir(path: str | Path) -> list[str]:
     """Create ``path`` (and its parents) or clear an earlier run's outputs from it.
 
@@ -34,8 +49,8 @@ def prepare_run_dir(path: str | Path) -> list[str]:
     Raises
     ------
     RunDirError
-        ``path`` or a parent is a regular file, it cannot be created, or it is not
-        writable.
+        ``path`` or a parent is a regular file, it cannot be created, it is not
+        writable, or another command writes into it (the message names it).
     """
     path = Path(path)
     for parent in (path, *path.parents):
@@ -48,6 +63,15 @@ def prepare_run_dir(path: str | Path) -> list[str]:
         raise RunDirError(f"{path}: cannot create the run directory: {exc.strerror or exc}") from None
     if not os.access(path, os.W_OK | os.X_OK):
         raise RunDirError(f"{path}: the run directory is not writable")
+    key = path.resolve()
+    if key not in _HELD:
+        try:
+            # Before anything is removed: the other command's files are its own.
+            _HELD[key] = DirLock(path)
+        except DirLocked as exc:
+            raise RunDirError(str(exc)) from None
+        except OSError as exc:
+            raise RunDirError(f"{path}: cannot lock the run directory: {exc.strerror or exc}") from None
     removed = []
     for name in RUN_OUTPUTS:
         old = path / name

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+from hil.outlock import LOCK_NAME
 from hil.rundir import RUN_OUTPUTS, RunDirError, prepare_run_dir
 
 REPO = Path(__file__).resolve().parents[1]
@@ -66,7 +67,7 @@ def test_prepare_run_dir_refuses_an_unwritable_directory(tmp_path, monkeypatch):
 def test_run_outputs_name_every_file_a_run_writes(tmp_path):
     proc = hil("run", "bench.toml", "--out", tmp_path / "r", "--set", "scenario.duration_s=3", "--quiet")
     assert proc.returncode == 1, proc.stderr
-    assert {p.name for p in (tmp_path / "r").iterdir()} <= set(RUN_OUTPUTS)
+    assert {p.name for p in (tmp_path / "r").iterdir()} <= set(RUN_OUTPUTS) | {LOCK_NAME}
 
 
 @pytest.mark.parametrize("make", ["empty", "foreign", "missing"])

@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Callable
 
 from hil.sweep import results as res
+from hil.outlock import DirLock, DirLocked
 from hil.sweep.journal import AppendLog
 from hil.sweep.spec import RunSpec, SweepError, SweepSpec, expand, load_sweep, validate
 
@@ -80,60 +81,71 @@ def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: s
     """
     from hil.config import load_config
     out = Path(out)
-    results_csv = out / "results.csv"
-    if results_csv.exists() and not resume:
-        raise SweepError(f"{out}: already holds a sweep's results.csv: pass --resume to finish it, "
-                         "or choose another --out")
-    crit = criteria_names(load_config(spec.base, spec.fixed))
-    header = res.columns(spec.keys, list(crit))
-    found = res.resume_rows(results_csv, header, runs) if resume else res.Resumed([])
-    if found.rewrite:
-        # Before anything is appended: the torn line and the rows of runs to fly again go.
-        res.rewrite_results(results_csv, header, found.rows)
-    if resume:
-        # A track is written before its row (the row is what makes a run done): the
-        # tracks of runs without a row, and any torn line, go.
-        res.keep_tracks(_tracks_path(out), {r["run_id"] for r in found.rows})
-    done_ids = {r["run_id"] for r in found.rows}
-    todo = [r for r in runs if r.run_id not in done_ids]
-    (out / "runs").mkdir(parents=True, exist_ok=True)
-    table = res.ResultsTable(results_csv, header)
-    rows = list(found.rows)
-    by_index = {r.index: r for r in runs}
-    tasks = [{"index": r.index, "run_id": r.run_id, "base": str(spec.base.resolve()),
-              "overrides": list(r.overrides), "run_dir": str((out / "runs" / f"{r.index:05d}-{r.run_id}").resolve()),
-              "keep": keep, "plot_failed": plots if run_plots is None else run_plots} for r in todo]
-    t0 = clock.monotonic()
-    interrupted = False
     try:
-        tracks = AppendLog(_tracks_path(out))
+        out.mkdir(parents=True, exist_ok=True)
+        # One writer per sweep directory: a second sweep on it is refused at once.
+        lock = DirLock(out)
+    except DirLocked as exc:
+        raise SweepError(str(exc)) from None
+    except OSError as exc:
+        raise SweepError(f"{out}: cannot use the sweep directory: {exc.strerror or exc}") from None
+    try:
+        results_csv = out / "results.csv"
+        if results_csv.exists() and not resume:
+            raise SweepError(f"{out}: already holds a sweep's results.csv: pass --resume to finish it, "
+                             "or choose another --out")
+        crit = criteria_names(load_config(spec.base, spec.fixed))
+        header = res.columns(spec.keys, list(crit))
+        found = res.resume_rows(results_csv, header, runs) if resume else res.Resumed([])
+        if found.rewrite:
+            # Before anything is appended: the torn line and the rows of runs to fly again go.
+            res.rewrite_results(results_csv, header, found.rows)
+        if resume:
+            # A track is written before its row (the row is what makes a run done): the
+            # tracks of runs without a row, and any torn line, go.
+            res.keep_tracks(_tracks_path(out), {r["run_id"] for r in found.rows})
+        done_ids = {r["run_id"] for r in found.rows}
+        todo = [r for r in runs if r.run_id not in done_ids]
+        (out / "runs").mkdir(parents=True, exist_ok=True)
+        table = res.ResultsTable(results_csv, header)
+        rows = list(found.rows)
+        by_index = {r.index: r for r in runs}
+        tasks = [{"index": r.index, "run_id": r.run_id, "base": str(spec.base.resolve()),
+                  "overrides": list(r.overrides), "run_dir": str((out / "runs" / f"{r.index:05d}-{r.run_id}").resolve()),
+                  "keep": keep, "plot_failed": plots if run_plots is None else run_plots} for r in todo]
+        t0 = clock.monotonic()
+        interrupted = False
         try:
-            for record in executor.run(tasks):
-                run = by_index[record["index"]]
-                row = res.row(record, run, list(crit))
-                tracks.append(json.dumps({"index": run.index, "run_id": run.run_id, "passed": row["passed"] == "1",
-                                          "track": record["track"]}) + "\n")
-                table.append(row)
-                rows.append(row)
-                if on_record is not None:
-                    on_record(record, len(rows), len(runs))
+            tracks = AppendLog(_tracks_path(out))
+            try:
+                for record in executor.run(tasks):
+                    run = by_index[record["index"]]
+                    row = res.row(record, run, list(crit))
+                    tracks.append(json.dumps({"index": run.index, "run_id": run.run_id, "passed": row["passed"] == "1",
+                                              "track": record["track"]}) + "\n")
+                    table.append(row)
+                    rows.append(row)
+                    if on_record is not None:
+                        on_record(record, len(rows), len(runs))
+            finally:
+                tracks.close()
+        except KeyboardInterrupt:
+            interrupted = True
         finally:
-            tracks.close()
-    except KeyboardInterrupt:
-        interrupted = True
-    finally:
-        table.close()
-        executor.close()
-        # The workers' kept boards died with them; their stderr files go too.
-        for left in (out / "runs").glob(".spare-*.log"):
-            left.unlink(missing_ok=True)
-    rows.sort(key=lambda r: int(r["index"]))
-    summary = res.sweep_summary(spec, runs, rows, crit, executor.name, clock.monotonic() - t0, interrupted)
-    if resume:
-        summary["resumed"] = {"kept": len(found.rows), "flown_again": found.again, "torn_line_dropped": found.torn}
-    res.write_json(out / "sweep.json", summary)
-    if plots and rows:
-        from hil.sweep.plots import plot_sweep
-        summary["plots"] = [str(p) for p in plot_sweep(out, spec, rows, map_figure)]
+            table.close()
+            executor.close()
+            # The workers' kept boards died with them; their stderr files go too.
+            for left in (out / "runs").glob(".spare-*.log"):
+                left.unlink(missing_ok=True)
+        rows.sort(key=lambda r: int(r["index"]))
+        summary = res.sweep_summary(spec, runs, rows, crit, executor.name, clock.monotonic() - t0, interrupted)
+        if resume:
+            summary["resumed"] = {"kept": len(found.rows), "flown_again": found.again, "torn_line_dropped": found.torn}
         res.write_json(out / "sweep.json", summary)
-    return SweepResult(summary, out, interrupted)
+        if plots and rows:
+            from hil.sweep.plots import plot_sweep
+            summary["plots"] = [str(p) for p in plot_sweep(out, spec, rows, map_figure)]
+            res.write_json(out / "sweep.json", summary)
+        return SweepResult(summary, out, interrupted)
+    finally:
+        lock.release()
