@@ -1,9 +1,9 @@
 """Reading the bench's input files with a stated limit (docs/robustness.md).
 
-Every file the bench reads whole (bench files, scenarios, sweep files, captures, event
-scripts, results.csv on ``--resume``) goes through :func:`read_bytes`: it must be a
-regular file and at most a stated size, else one line says which file and why. A
-``/dev/zero`` given as a bench file is refused at once instead of filling the memory.
+Every file the bench reads whole (bench files, scenarios, sweep files, captures,
+results.csv and tracks.jsonl on ``--resume``) goes through :func:`read_bytes`: at most a
+stated size, else one line says which file and why. A ``/dev/zero`` given as a bench
+file is refused after 4 MiB instead of filling the memory.
 """
 from __future__ import annotations
 
@@ -29,7 +29,10 @@ def _mib(n: int) -> str:
 
 
 def read_bytes(path: str | os.PathLike, max_bytes: int = MAX_TEXT_BYTES) -> bytes:
-    """The bytes of the regular file ``path``, refused past ``max_bytes``.
+    """The bytes of file ``path``, refused past ``max_bytes``.
+
+    A pipe or a device (``<(...)``, ``/dev/stdin``) is read too, up to the limit: a
+    ``/dev/zero`` is refused after ``max_bytes`` instead of filling the memory.
 
     Parameters
     ----------
@@ -42,30 +45,33 @@ def read_bytes(path: str | os.PathLike, max_bytes: int = MAX_TEXT_BYTES) -> byte
     FileNotFoundError, PermissionError, ...
         As ``open`` raises them (with ``strerror`` and ``filename``).
     InputRefused
-        A directory, a device, a fifo, or a file over ``max_bytes``: the message says
-        which and what was expected (an OSError, so that a caller's ``except OSError``
-        reports it as it reports a missing file).
+        A directory, or more than ``max_bytes``: the message says which and what was
+        expected (an OSError, so that a caller's ``except OSError`` reports it as it
+        reports a missing file).
     """
     path = Path(path)
-    try:
-        info = path.stat()
-    except OSError as exc:
-        raise type(exc)(exc.errno, exc.strerror, str(path)) from None
-    if stat.S_ISDIR(info.st_mode):
-        raise InputRefused(0, "is a directory, not a file", str(path))
-    if not stat.S_ISREG(info.st_mode):
-        raise InputRefused(0, "is not a regular file (a device or a pipe?)", str(path))
-    if info.st_size > max_bytes:
-        raise InputRefused(0, f"is {_mib(info.st_size)}: larger than the {_mib(max_bytes)} "
-                               "the bench reads", str(path))
+    if path.is_dir():
+        raise InputRefused(0, "is a directory, expected a file", str(path))
     with open(path, "rb") as fh:
-        # Read one byte past the limit: a file that grew since stat() is refused too.
+        size = os.fstat(fh.fileno()).st_size if stat.S_ISREG(os.fstat(fh.fileno()).st_mode) else 0
+        if size > max_bytes:
+            raise InputRefused(0, f"is {_mib(size)}: larger than the {_mib(max_bytes)} the bench "
+                                  "reads", str(path))
+        # One byte past the limit: a pipe, a device, or a file that grew, is refused too.
         data = fh.read(max_bytes + 1)
     if len(data) > max_bytes:
-        raise InputRefused(0, f"grew past the {_mib(max_bytes)} the bench reads", str(path))
+        raise InputRefused(0, f"holds more than the {_mib(max_bytes)} the bench reads", str(path))
     return data
 
 
-def describe(exc: OSError) -> str:
-    """``exc`` as the bench words it: ``is a directory, not a file`` or the C library's text."""
-    return exc.strerror or str(exc)
+def input_problem(path: str | os.PathLike) -> str | None:
+    """Why ``path`` cannot be an input file, in a few words, or None if it may be one
+    (:func:`read_bytes` still bounds its size)."""
+    path = Path(path)
+    if path.is_dir():
+        return "a directory, not a file"
+    if not path.exists():
+        return "no such file"
+    if not os.access(path, os.R_OK):
+        return "not readable"
+    return None

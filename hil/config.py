@@ -1225,9 +1225,10 @@ def _check_across(cfg: BenchConfig, ctx: _Ctx) -> None:
             stated = [k for k in ("hot", "warm", "cold") if getattr(profile, f"{k}_start_s") is not None]
             raise ctx.error("[gps]", "start", f"expected one of the start times the {gps.receiver} profile states "
                             f"({', '.join(stated)}), got {_show(gps.start)}", ("gps", "start"), ("gps", "receiver"))
-    if gps.capture and not Path(gps.capture).is_file():
+    from hil.bounded import input_problem    # "a directory", "no such file", ...
+    if gps.capture and (problem := input_problem(gps.capture)):
         raise ctx.error("[gps]", "capture", f"expected a readable NMEA log file, got {_show(gps.capture)} "
-                        "(no such file)", ("gps", "capture"))
+                        f"({problem})", ("gps", "capture"))
     if board.kind == "serial" and board.command_source == "dac" and not board.io:
         raise ctx.error("[board]", "io", 'expected a port path or pyserial URL when command_source = "dac" '
                         'and kind = "serial", got ""', ("board", "io"), ("board", "command_source"), ("board", "kind"))
@@ -1351,8 +1352,9 @@ def load_config(path: str | Path, overrides: Iterable[str] = ()) -> BenchConfig:
     ConfigError
         The file cannot be read or the configuration is invalid.
     """
+    from hil.bounded import read_bytes      # within a stated size: /dev/zero is refused
     try:
-        text = Path(path).read_bytes().decode("utf-8")
+        text = read_bytes(path).decode("utf-8")
     except OSError as e:
         raise ConfigError(f"{path}: cannot read: {e.strerror or e}") from None
     except UnicodeDecodeError as e:

@@ -27,6 +27,7 @@ from pathlib import Path
 
 import msgspec
 
+from hil.bounded import MAX_DATA_BYTES, read_bytes
 from hil.config import ConfigError
 from hil.sensors.gps import ACLK_HZ, UART_BITS_PER_BYTE, GpsEpoch
 
@@ -150,7 +151,7 @@ def read_capture(path: str | Path) -> Capture:
         The file cannot be read or holds no NMEA sentence.
     """
     try:
-        raw = Path(path).read_bytes()
+        raw = read_bytes(path, MAX_DATA_BYTES)
     except OSError as exc:
         raise CaptureError(f"{path}: cannot read the NMEA log: {exc.strerror or exc}") from None
     bursts: list[Burst] = []
@@ -158,6 +159,7 @@ def read_capture(path: str | Path) -> Capture:
     second: int | None = None
     first_line = 0
     skipped = 0
+    unchecked: int | None = None     # the first line that starts as a sentence but has no '*'
     for number, line in enumerate(raw.split(b"\n"), start=1):
         text = line.rstrip(b"\r")
         if not text or text.startswith(b"#"):
@@ -165,6 +167,8 @@ def read_capture(path: str | Path) -> Capture:
         if not (text[:1] in (b"$", b"!") and b"*" in text and text.isascii()
                 and all(32 <= c < 127 for c in text)):
             skipped += 1      # binary protocol bytes, a cut line
+            if unchecked is None and text[:1] in (b"$", b"!") and b"*" not in text:
+                unchecked = number
             continue
         sentence = text.decode("ascii") + "\r\n"
         stamp = _second_of(sentence)
@@ -179,6 +183,9 @@ def read_capture(path: str | Path) -> Capture:
     if current:
         bursts.append(Burst(second, tuple(current), first_line))
     if not bursts:
+        if unchecked is not None:
+            raise CaptureError(f"{path}: line {unchecked}: no '*hh' checksum: expected NMEA sentences "
+                               "'$...*hh' (no sentence in the log has one)")
         raise CaptureError(f"{path}: no NMEA sentence in the log (expected lines starting with '$')")
     first_fix = next((fix for fix in map(burst_fix, bursts) if fix is not None), None)
     return Capture(str(path), tuple(bursts), skipped, first_fix)

@@ -9,7 +9,6 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from hil.bounded import describe
 from hil.sweep.journal import AppendLog, replace_atomically, whole_lines
 from hil.sweep.spec import SweepError
 
@@ -119,7 +118,7 @@ def resume_rows(path: Path, header: list[str], runs) -> Resumed:
     try:
         whole, tail = whole_lines(path)
     except OSError as exc:
-        raise SweepError(f"{path}: cannot read: {describe(exc)}") from None
+        raise SweepError(f"{path}: cannot read: {exc.strerror or exc}") from None
     if not whole:
         return Resumed([], torn=bool(tail), rewrite=bool(tail))
     try:

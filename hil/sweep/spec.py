@@ -25,6 +25,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from hil.bounded import input_problem, read_bytes
+
 MODES = ("grid", "random", "list")
 DISTRIBUTIONS = ("normal", "uniform", "choice")
 #: A sweep larger than this is refused: it is almost always a typo in a linspace count.
@@ -252,7 +254,7 @@ def load_sweep(path: str | Path) -> SweepSpec:
     path = Path(path)
     w = _Where(path)
     try:
-        raw = tomllib.loads(path.read_bytes().decode("utf-8"))
+        raw = tomllib.loads(read_bytes(path).decode("utf-8"))
     except OSError as exc:
         raise SweepError(f"{path}: cannot read: {exc.strerror or exc}") from None
     except UnicodeDecodeError as exc:
@@ -264,8 +266,11 @@ def load_sweep(path: str | Path) -> SweepSpec:
     if not isinstance(base, str) or not base:
         raise w.error("base", 'expected the bench file the runs start from, e.g. base = "bench.toml"')
     base_path = Path(os.path.normpath(Path(base) if Path(base).is_absolute() else path.parent / base))
-    if not base_path.is_file():
-        raise w.error("base", f"{base_path}: no such file")
+    problem = input_problem(base_path)
+    if problem:
+        raise w.error("base", f"{base_path}: {problem}")
+    if base_path.resolve() == path.resolve():
+        raise w.error("base", f"{base_path} is this sweep file: expected the bench file the runs start from")
     sw = raw.get("sweep")
     if not isinstance(sw, dict):
         raise w.error("[sweep]", "missing: expected a [sweep] table with name, mode and [[sweep.param]]")
