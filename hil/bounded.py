@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import stat
+import tomllib
 from pathlib import Path
 
 #: Bench files, scenarios and sweep files: text written by hand, far below this.
@@ -75,3 +76,41 @@ def input_problem(path: str | os.PathLike) -> str | None:
     if not os.access(path, os.R_OK):
         return "not readable"
     return None
+
+
+#: Levels of arrays and tables a bench or sweep file may nest (the deepest real use is 4:
+#: the document, [scenario], waypoints, a waypoint); deeper would only make the readers
+#: after the parser recurse.
+MAX_TOML_DEPTH = 32
+
+
+def _depth(value) -> int:
+    """How deeply arrays and tables nest in ``value`` (iterative: no recursion to run out of)."""
+    deepest, stack = 0, [(value, 0)]
+    while stack:
+        v, d = stack.pop()
+        if isinstance(v, dict):
+            v = list(v.values())
+        if isinstance(v, list):
+            deepest = max(deepest, d + 1)
+            stack.extend((x, d + 1) for x in v)
+    return deepest
+
+
+def loads_toml(text: str) -> dict:
+    """``tomllib.loads``, refusing arrays or tables nested deeper than
+    :data:`MAX_TOML_DEPTH` as a TOML error like any other (instead of a RecursionError
+    in the parser or in whatever reads the value).
+
+    Raises
+    ------
+    tomllib.TOMLDecodeError
+    """
+    try:
+        data = tomllib.loads(text)
+    except RecursionError:
+        data = None
+    if data is None or _depth(data) > MAX_TOML_DEPTH:
+        raise tomllib.TOMLDecodeError(f"arrays or tables nested too deeply (expected at most "
+                                      f"{MAX_TOML_DEPTH} levels)")
+    return data

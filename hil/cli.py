@@ -11,6 +11,7 @@ from __future__ import annotations
 import datetime
 import importlib
 import json
+import math
 import os
 import signal
 import sys
@@ -97,6 +98,13 @@ def _on_sigterm(signum, frame):
     raise _Interrupted()
 
 
+def _finite(ctx, param, value):
+    """Refuse nan and inf, which click's FloatRange lets through (a nan compares false)."""
+    if value is not None and not math.isfinite(value):
+        raise click.BadParameter(f"expected a finite number, got {value}")
+    return value
+
+
 @main.command()
 @click.argument("config", type=click.Path(dir_okay=False), default="bench.toml")
 @click.option("--set", "overrides", multiple=True, metavar="SECTION.KEY=VALUE",
@@ -116,7 +124,7 @@ def _on_sigterm(signum, frame):
               metavar="[ADDRESS]", callback=check_mavlink_option,
               help=f"Send telemetry and truth as MAVLink to ADDRESS (pymavlink form; alone: "
               f"{DEFAULT_MAVLINK_ADDRESS}) and log it to mavlink.tlog; see docs/ground-station.md.")
-@click.option("--pace", type=click.FloatRange(min=0, min_open=True), default=None, metavar="N",
+@click.option("--pace", type=click.FloatRange(min=0, min_open=True), default=None, metavar="N", callback=_finite,
               help="Hold an emulated run to N times real time for watching (1 = real time); same bytes.")
 @click.option("--junit-xml", "junit_xml", type=click.Path(dir_okay=False),
               help="Also write the result as JUnit XML: a testcase for the board and one per criterion.")

@@ -1287,11 +1287,15 @@ def _parse_override(text: str) -> tuple[str, str, Any]:
     if not sep or len(parts) != 2 or not all(parts):
         raise ConfigError(f"--set {text}: expected SECTION.KEY=VALUE, e.g. gps.pos_noise_m=2")
     raw = raw.strip()
+    from hil.bounded import loads_toml     # deep nesting is a TOML error, not a RecursionError
     try:
-        value = tomllib.loads(f"v = {raw}")["v"]
+        parsed = loads_toml(f"v = {raw}")
     except tomllib.TOMLDecodeError:
-        value = raw  # a bare word such as serial or /dev/ttyUSB0
-    return parts[0], parts[1], value
+        return parts[0], parts[1], raw  # a bare word such as serial or /dev/ttyUSB0
+    if list(parsed) != ["v"]:
+        # "1\nx = 2": more TOML after the value, which would be dropped without a word.
+        raise ConfigError(f"--set {text!r}: expected one value after '=', got more TOML after it")
+    return parts[0], parts[1], parsed["v"]
 
 
 def _from_table(raw: dict, source: str, overrides: Iterable[str]) -> BenchConfig:
@@ -1326,8 +1330,9 @@ def loads_config(text: str, source: str = "<string>", overrides: Iterable[str] =
         Syntax error (with line and column), unknown section or key, wrong type or
         a value out of its range.
     """
+    from hil.bounded import loads_toml     # deep nesting is a TOML error, not a RecursionError
     try:
-        raw = tomllib.loads(text)
+        raw = loads_toml(text)
     except tomllib.TOMLDecodeError as e:
         m = re.search(r"\(at line (\d+), column (\d+)\)", str(e))
         msg = re.sub(r"\s*\(at .*\)$", "", str(e))

@@ -39,6 +39,8 @@ from typing import TYPE_CHECKING, Iterable
 
 import pytest
 
+from hil.bounded import loads_toml, read_bytes
+
 if TYPE_CHECKING:
     # hil is imported where used: loading the plugin into every pytest session stays cheap
     from hil.config import BenchConfig
@@ -160,7 +162,7 @@ def scenario_overrides(path: Path) -> list[str]:
     """
     from hil.config import ConfigError, load_config
     try:
-        raw = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+        raw = loads_toml(read_bytes(path).decode("utf-8"))
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read: {exc.strerror or exc}") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError):

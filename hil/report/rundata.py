@@ -134,7 +134,11 @@ def read_csv_columns(path: Path, max_rows: int | None = None) -> tuple[dict[str,
             lines = sum(chunk.count(b"\n") for chunk in iter(lambda: fh.read(1 << 20), b""))
             every = max(1, -(-(lines - 1) // max_rows))
             fh.seek(0)
-        complete = (raw.decode("utf-8", errors="replace") for raw in fh if raw.endswith(b"\n"))
+        # NUL and stray CR bytes (a file that is not a table the bench wrote) would stop
+        # the csv module with an error: without them such lines are rows of the wrong
+        # length, dropped as any other (issue 29).
+        complete = (raw.decode("utf-8", errors="replace").replace("\0", "").replace("\r", "")
+                    for raw in fh if raw.endswith(b"\n"))
         reader = csv.reader(complete)
         header = next(reader, None)
         if header is None:

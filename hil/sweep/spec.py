@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from hil.bounded import input_problem, read_bytes
+from hil.bounded import input_problem, loads_toml, read_bytes
 
 MODES = ("grid", "random", "list")
 DISTRIBUTIONS = ("normal", "uniform", "choice")
@@ -254,7 +254,7 @@ def load_sweep(path: str | Path) -> SweepSpec:
     path = Path(path)
     w = _Where(path)
     try:
-        raw = tomllib.loads(read_bytes(path).decode("utf-8"))
+        raw = loads_toml(read_bytes(path).decode("utf-8"))
     except OSError as exc:
         raise SweepError(f"{path}: cannot read: {exc.strerror or exc}") from None
     except UnicodeDecodeError as exc:
