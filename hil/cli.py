@@ -11,7 +11,6 @@ from __future__ import annotations
 import datetime
 import importlib
 import json
-import math
 import os
 import signal
 import sys
@@ -20,6 +19,7 @@ from pathlib import Path
 import click
 
 from hil.groundstation.address import DEFAULT_MAVLINK_ADDRESS, check_mavlink_option
+from hil.options import finite, not_empty
 
 EXIT_PASSED, EXIT_FAILED, EXIT_USAGE, EXIT_BOARD, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 4, 130
 
@@ -98,18 +98,12 @@ def _on_sigterm(signum, frame):
     raise _Interrupted()
 
 
-def _finite(ctx, param, value):
-    """Refuse nan and inf, which click's FloatRange lets through (a nan compares false)."""
-    if value is not None and not math.isfinite(value):
-        raise click.BadParameter(f"expected a finite number, got {value}")
-    return value
-
-
 @main.command()
 @click.argument("config", type=click.Path(dir_okay=False), default="bench.toml")
 @click.option("--set", "overrides", multiple=True, metavar="SECTION.KEY=VALUE",
               help="Override one configuration value (repeatable), e.g. gps.pos_noise_m=2.")
-@click.option("--out", type=click.Path(file_okay=False), help="Run directory (default: output.dir/<timestamp>).")
+@click.option("--out", type=click.Path(file_okay=False), callback=not_empty,
+              help="Run directory (default: output.dir/<timestamp>).")
 @click.option("--board", "board_kind", type=click.Choice(["emulated", "serial", "model"]),
               help="Override board.kind.")
 @click.option("--uart0", help="uart0 port or pyserial URL of a real board.")
@@ -124,7 +118,7 @@ def _finite(ctx, param, value):
               metavar="[ADDRESS]", callback=check_mavlink_option,
               help=f"Send telemetry and truth as MAVLink to ADDRESS (pymavlink form; alone: "
               f"{DEFAULT_MAVLINK_ADDRESS}) and log it to mavlink.tlog; see docs/ground-station.md.")
-@click.option("--pace", type=click.FloatRange(min=0, min_open=True), default=None, metavar="N", callback=_finite,
+@click.option("--pace", type=click.FloatRange(min=0, min_open=True), default=None, metavar="N", callback=finite,
               help="Hold an emulated run to N times real time for watching (1 = real time); same bytes.")
 @click.option("--junit-xml", "junit_xml", type=click.Path(dir_okay=False),
               help="Also write the result as JUnit XML: a testcase for the board and one per criterion.")

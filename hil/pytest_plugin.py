@@ -121,6 +121,14 @@ def pytest_configure(config):
                          out_dir=invocation / (o.hil_out or os.path.join("runs", "pytest")),
                          keep=o.hil_keep, worker=worker, options=options)
     config.stash[_SETTINGS] = settings
+    if o.hil_out:
+        # An --hil-out that cannot hold run directories (a file, /proc/x) is a usage
+        # error now, not a traceback in the first fixture that writes there.
+        from hil.rundir import RunDirError, make_writable_dir
+        try:
+            make_writable_dir(settings.out_dir, "the --hil-out directory")
+        except RunDirError as exc:
+            raise pytest.UsageError(f"--hil-out {o.hil_out}: {exc}") from None
     config.pluginmanager.register(_KeptReport(), "hil-kept-report")
     if _explicit(config):
         # A bad --hil-set is the user's typo: say which key, before anything is collected.

@@ -38,6 +38,28 @@ def release_run_dir(path: str | Path) -> None:
         lock.release()
 
 
+def make_writable_dir(path: str | Path, what: str = "the run directory") -> None:
+    """Create directory ``path`` (and its parents) if need be and check it is writable.
+
+    Raises
+    ------
+    RunDirError
+        ``path`` or a parent is a regular file, it cannot be created, or it is not
+        writable; the message names ``path`` and ``what`` it is for.
+    """
+    path = Path(path)
+    for parent in (path, *path.parents):
+        if parent.exists() and not parent.is_dir():
+            problem = "is a file, not a directory" if parent == path else f"cannot be made: {parent} is a file"
+            raise RunDirError(f"{path}: {problem}")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise RunDirError(f"{path}: cannot create {what}: {exc.strerror or exc}") from None
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise RunDirError(f"{path}: {what} is not writable")
+
+
 def prepare_run_dir(path: str | Path) -> list[str]:
     """Create ``path`` (and its parents) or clear an earlier run's outputs from it.
 
@@ -53,16 +75,7 @@ def prepare_run_dir(path: str | Path) -> list[str]:
         writable, or another command writes into it (the message names it).
     """
     path = Path(path)
-    for parent in (path, *path.parents):
-        if parent.exists() and not parent.is_dir():
-            what = "is a file, not a directory" if parent == path else f"cannot be made: {parent} is a file"
-            raise RunDirError(f"{path}: {what}")
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise RunDirError(f"{path}: cannot create the run directory: {exc.strerror or exc}") from None
-    if not os.access(path, os.W_OK | os.X_OK):
-        raise RunDirError(f"{path}: the run directory is not writable")
+    make_writable_dir(path)
     key = path.resolve()
     if key not in _HELD:
         try:

@@ -240,3 +240,13 @@ def test_garbage_epochs_csv_in_compare_is_refused_in_one_line(tmp_path):
     assert proc.returncode == 2, proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"hil compare: {tmp_path / 'b'}: epochs.csv")
+
+
+@pytest.mark.parametrize("command", [["run", "bench.toml"], ["sweep", "sweeps/monte-carlo.toml"]])
+def test_an_empty_out_is_a_usage_error(command):
+    """Before: ``--out ""`` silently meant the default directory (or the current one)."""
+    from click.testing import CliRunner
+    from hil.cli import main
+    result = CliRunner().invoke(main, [*command, "--out", ""])
+    assert result.exit_code == 2, result.output
+    assert "Invalid value for '--out': expected a directory, got an empty string" in result.output

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import click
 
+from hil.options import not_empty
 from hil.sweep.task import KEEP_CHOICES
 
 
@@ -33,7 +34,8 @@ def _on_sigterm(signum, frame):
               help="Worker processes (default: one per core; for local-dask, its worker count).")
 @click.option("--scheduler", metavar="ADDRESS",
               help="Run on a Dask cluster: tcp://HOST:8786, or local-dask to start a LocalCluster.")
-@click.option("--out", type=click.Path(file_okay=False), help="Sweep directory (default: runs/sweep-<name>-<time>).")
+@click.option("--out", type=click.Path(file_okay=False), callback=not_empty,
+              help="Sweep directory (default: runs/sweep-<name>-<time>).")
 @click.option("--resume", is_flag=True, help="Fly only the runs not yet in --out's results.csv.")
 @click.option("--keep", type=click.Choice(KEEP_CHOICES), default="failed", show_default=True,
               help="Which run directories to keep under OUT/runs.")

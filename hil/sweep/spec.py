@@ -19,6 +19,7 @@ import itertools
 import json
 import math
 import os
+import re
 import shlex
 import tomllib
 from dataclasses import dataclass, field
@@ -36,6 +37,8 @@ MAX_TRUNCATION_DRAWS = 10_000
 
 _TOP_KEYS = ("base", "sweep")
 _SWEEP_KEYS = ("name", "mode", "seed", "runs", "set", "param")
+#: What a sweep's name may be: it names its directory, runs/sweep-<name>-<time>.
+_PLAIN_NAME = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9._-]{0,99}")
 _PARAM_KEYS = ("key", "values", "linspace", "dist", "mean", "sd", "low", "high", "integer")
 
 
@@ -278,6 +281,10 @@ def load_sweep(path: str | Path) -> SweepSpec:
     name = sw.get("name", path.stem)
     if not isinstance(name, str) or not name:
         raise w.error("[sweep] name", f"expected a non-empty string, got {name!r}")
+    if not _PLAIN_NAME.fullmatch(name):
+        # The name becomes a directory under runs/: "x/../../escaped" would write elsewhere.
+        raise w.error("[sweep] name", f"expected a plain name (letters, digits, '.', '-', '_'; not "
+                      f"starting with '.'; at most 100 characters), got {name[:120]!r}")
     mode = sw.get("mode", "grid")
     if mode not in MODES:
         raise w.error("[sweep] mode", f"expected one of {', '.join(MODES)}, got {mode!r}" + _suggest(str(mode), MODES))

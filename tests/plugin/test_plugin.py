@@ -273,3 +273,18 @@ def test_direct(hil_run):
     # Properties travel from the workers into the one JUnit file.
     cases = junit_cases(repo.path / "junit.xml")
     assert properties(cases["test_square[strict]"])["scenario"] == "strict"
+
+
+@pytest.mark.parametrize("out, problem", [("@FILE@", "is a file, not a directory"),
+                                          ("@FILE@/runs", "cannot be made: @FILE@ is a file"),
+                                          ("/proc/x", "cannot create the --hil-out directory")])
+def test_an_hil_out_that_cannot_hold_runs_is_a_usage_error(repo, out, problem):
+    """Before: tracebacks inside the fixtures, once per test (issue 29, defect 11)."""
+    taken = repo.path / "taken"
+    taken.write_text("not a directory")
+    out, problem = out.replace("@FILE@", str(taken)), problem.replace("@FILE@", str(taken))
+    repo.makepyfile(test_fw=MARKED)
+    result = repo.runpytest("-p", "no:cacheprovider", f"--hil-out={out}")
+    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    assert f"--hil-out {out}: {out}: {problem}" in result.stderr.str()
+    assert "Traceback" not in result.stderr.str() + result.stdout.str()

@@ -1,6 +1,7 @@
 """Sweep files: expansion (grid, list, random), reproducibility, and clear refusals."""
 from __future__ import annotations
 
+import json
 import math
 
 import pytest
@@ -185,4 +186,12 @@ def test_a_missing_base_file_is_named(tmp_path):
     path = tmp_path / "s.toml"
     path.write_text('base = "nowhere.toml"\n[sweep]\n[[sweep.param]]\nkey = "wind.east_mps"\nvalues = [1]\n')
     with pytest.raises(SweepError, match=r"s\.toml: base: .*nowhere\.toml: no such file"):
+        load_sweep(path)
+
+
+@pytest.mark.parametrize("name", ["x/../../../../escaped", "../up", "/abs", ".hidden", "a\\b", "tab\there", "x" * 101])
+def test_a_sweep_name_is_a_name_not_a_path(write_sweep, name):
+    """Before: the name, a directory under runs/, wrote outside it (issue 29, defect 6)."""
+    path = write_sweep(f'[sweep]\nname = {json.dumps(name)}\n[[sweep.param]]\nkey = "wind.east_mps"\nvalues = [0.0, 1.0]\n')
+    with pytest.raises(SweepError, match=r"\[sweep\] name: expected a plain name"):
         load_sweep(path)
