@@ -20,8 +20,11 @@ import click
 
 from hil.groundstation.address import DEFAULT_MAVLINK_ADDRESS, check_mavlink_option
 from hil.options import finite, not_empty
+from hil.outfiles import full_disk
 
 EXIT_PASSED, EXIT_FAILED, EXIT_USAGE, EXIT_BOARD, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 4, 130
+#: An output did not fit (disk full, quota, file size limit): docs/robustness.md.
+EXIT_OUTPUT = 5
 
 
 #: Subcommands kept in modules of their own, imported only when they run (``hil run``
@@ -316,6 +319,9 @@ def _entry() -> None:
         _quiet_exit(0)
     except OSError as exc:
         where = f"{exc.filename}: " if exc.filename else ""
+        if full_disk(exc):
+            _quiet_exit(EXIT_OUTPUT, f"hil: {where}{exc.strerror or exc}: an output did not fit "
+                        "(what was written before stays)")
         _quiet_exit(EXIT_USAGE, f"hil: {where}{exc.strerror or exc}")
     except Exception as exc:
         if os.environ.get("HIL_DEBUG"):

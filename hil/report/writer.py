@@ -16,6 +16,7 @@ import os
 from pathlib import Path
 from typing import NamedTuple
 
+from hil.outfiles import open_output
 from hil.report.gpx import TRACK_GPX, GpxTrack, UtcClock
 
 
@@ -148,7 +149,8 @@ class RunWriter:
         self.run_dir = Path(run_dir)
         self.run_dir.mkdir(parents=True, exist_ok=True)
         self.logs = logs
-        self._epochs_fh = open(self.run_dir / "epochs.csv", "w", newline="")
+        # open_output: a full disk names the file (hil/outfiles.py)
+        self._epochs_fh = open_output(self.run_dir / "epochs.csv", "w", newline="")
         self._epochs = csv.writer(self._epochs_fh)
         self._epochs.writerow(EPOCH_COLUMNS)
         self._states_fh = self._log("states.csv", "w")
@@ -167,8 +169,8 @@ class RunWriter:
         if not self.logs:
             return _Discard()
         if "b" in mode:
-            return open(self.run_dir / name, mode)
-        return open(self.run_dir / name, mode, newline="")
+            return open_output(self.run_dir / name, mode)
+        return open_output(self.run_dir / name, mode, newline="")
 
     # -- epochs.csv --------------------------------------------------------------------
     # The csv module writes None as an empty cell and a float as repr() does: the
