@@ -422,3 +422,18 @@ class SerialBoard(BoardHandle):
             self.send_io_lines([iop.IDENTIFY_LINE])
             self.wait_hello()
             self.lockstep = bool(self.hello and self.hello.lockstep)
+            if not self.lockstep:
+                self._reset_from_power_on()
+
+    def _reset_from_power_on(self) -> None:
+        """``R``, and wait for the new hello: a real-time board runs on between runs, so
+        without it a run would inherit the last flight's waypoint index and calibration
+        (an emulated board is a new process each run). docs/io-protocol.md, "A real-time
+        board"."""
+        self.hello = None
+        self.send_io_lines([iop.RESET_LINE])
+        try:
+            self.wait_hello()
+        except BoardFailure as exc:
+            raise BoardFailure(f"{exc} after R (reset): a bridge resets the board on R and answers "
+                               "with its hello (docs/io-protocol.md)") from None

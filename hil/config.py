@@ -1420,6 +1420,10 @@ def config_warnings(cfg: BenchConfig) -> list[str]:
     elif fw.h_d_m <= sc.ground_alt_msl_m:
         out.append(f"{src}: [firmware] h_d_m = {fw.h_d_m} m is not above the ground ([scenario] ground_alt_msl_m = "
                    f"{_fmt(sc.ground_alt_msl_m)} m): the firmware's set point flies the aircraft into it")
+    if cfg.board.kind == "serial" and not cfg.board.io:
+        # Without io the host cannot send R: the board keeps its state between runs.
+        out.append(f"{src}: [board] io is not set: the host cannot reset the board (R), so a run starts "
+                   "from whatever state the last one left (waypoint index, calibration): power-cycle it first")
     if cfg.board.kind == "emulated" and cfg.board.baud != LISTING_UART0_BAUD:
         out.append(f"{src}: [board] baud = {cfg.board.baud}: the listing sets UART0 to {LISTING_UART0_BAUD} baud "
                    "(UBR0 = 3, UMCTL0 = 0x4A from ACLK); the emulated board is taken to be built for the new rate")

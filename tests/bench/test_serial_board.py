@@ -96,3 +96,34 @@ def test_pyserial_loop_url_is_a_board_that_never_answers(tmp_path):
     writer.close()
     echoed = (tmp_path / "uart0-tx.bin").read_bytes()
     assert echoed == (tmp_path / "uart0-rx.bin").read_bytes()
+
+
+def test_a_real_time_board_is_reset_when_a_run_opens_it(tmp_path):
+    """A real-time board runs on between runs: without R, a second ``hil run`` inherited
+    the first flight's waypoint index and calibration, with no warning (issue 29, defect
+    13). Opening it now sends R and waits for the new hello."""
+    serve = subprocess.Popen([sys.executable, "-m", "firmware_model", "serve", "--pty", "--realtime"],
+                             stdout=subprocess.PIPE, text=True)
+    try:
+        paths = dict(serve.stdout.readline().split()[:2] for _ in range(3))
+        for _ in range(2):                  # two runs, one board process
+            sent, taken = [], []
+            board = SerialBoard(paths["uart0"], paths["io"],
+                                io_log=lambda d, lines: (sent if d == ">" else taken).extend(
+                                    [lines] if isinstance(lines, (bytes, str)) else lines))
+            try:
+                assert board.lockstep is False
+                assert sent == [b"I\n", b"R\n"]
+                assert [ln for ln in taken if ln[:2] == b"H "] == [b"H firmware-model 1 realtime"] * 2
+            finally:
+                board.close()
+    finally:
+        serve.kill()
+        serve.wait()
+        serve.stdout.close()
+
+
+def test_a_serial_board_without_io_is_said_to_keep_its_state():
+    from hil.config import config_warnings
+    warnings = config_warnings(config('board.kind="serial"', 'board.uart0="/dev/ttyUSB0"'))
+    assert any("cannot reset the board (R)" in w for w in warnings)
