@@ -18,6 +18,7 @@ RUN_OUTPUTS = (
     "io.log", "gps.nmea", "board-stderr.log", "track.gpx", "track.kml", "mavlink.tlog",
     "ground_track.png", "fig7_4.png", "report.html", "junit.xml",
     "properties.json", "properties.json.tmp", "report.html.tmp",   # hil/report/html.py
+    "track.gpx.tmp", "track.kml.tmp",   # written aside and renamed: left by a killed run
 )
 
 

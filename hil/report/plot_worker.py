@@ -17,6 +17,7 @@ from __future__ import annotations
 import gc
 import json
 import os
+import signal
 import sys
 from pathlib import Path
 
@@ -30,6 +31,15 @@ class PlotFailed(Exception):
     """The worker could not draw (the message says why, as :class:`PlotError` would)."""
 
 
+def _worker_signals(die_with_parent) -> None:
+    """In the child, before exec: die with the host, and ignore Ctrl-C (it reaches the
+    whole process group; the host owns it and stops the worker itself, so no
+    KeyboardInterrupt traceback of the worker lands on the run's stderr). An ignored
+    SIGINT stays ignored across exec: Python installs no handler of its own then."""
+    die_with_parent()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 class PlotWorker:
     """The host's handle on a plot worker process.
 
@@ -40,13 +50,15 @@ class PlotWorker:
     """
 
     def __init__(self):
+        import functools
         import subprocess
 
-        from hil.boards import _die_with_parent
+        from hil.boards import _die_with_parent    # imported here: the child may take no lock
         env = dict(os.environ, **ONE_BLAS_THREAD)
         self.proc = subprocess.Popen([sys.executable, "-m", "hil.report.plot_worker"],
                                      stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env,
-                                     preexec_fn=_die_with_parent, close_fds=True)
+                                     preexec_fn=functools.partial(_worker_signals, _die_with_parent),
+                                     close_fds=True)
 
     def draw(self, run_dir: Path) -> None:
         """Ask for the plots of ``run_dir`` (every file of it complete); returns at once."""

@@ -25,6 +25,11 @@ if TYPE_CHECKING:
     from multiprocessing.connection import _ConnectionBase
 
 
+#: How long an idle worker may take to stop (s): it may still be drawing the plots of a
+#: kept failed run whose record it has sent.
+STOP_TIMEOUT_S = 120.0
+
+
 def warm_up() -> None:
     """Load what every run needs once: the bench's modules and the compiled kernel."""
     import hil.runner  # noqa: F401
@@ -61,7 +66,16 @@ def _worker(conn: multiprocessing.connection.Connection, warm: bool, parent_pid:
             return
         if task is None:
             return
-        conn.send(run_task(task, warm=warm))
+        # The record goes as soon as it is known, before a kept failed run's plots are
+        # drawn: an interrupt while they are drawn no longer costs the run.
+        delivered: list[dict] = []
+
+        def deliver(record: dict) -> None:
+            conn.send(record)
+            delivered.append(record)
+        record = run_task(task, warm=warm, deliver=deliver)
+        if not delivered:
+            conn.send(record)
 
 
 class _Slot:
@@ -91,7 +105,7 @@ class _Slot:
                     self.conn.send(None)
                 except OSError:
                     pass
-        self.proc.join(timeout=None if kill else 5)
+        self.proc.join(timeout=None if kill else STOP_TIMEOUT_S)
         if self.proc.is_alive():
             self.proc.kill()
             self.proc.join()

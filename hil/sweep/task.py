@@ -11,8 +11,10 @@ import csv
 import io
 import math
 import shutil
+import sys
 import time
 from pathlib import Path
+from typing import Callable
 
 from hil.sweep.spare import SpareBoards
 
@@ -41,7 +43,7 @@ def _track(run_dir: Path) -> list[list[float]]:
     return out[::step]
 
 
-def run_task(task: dict, warm: bool = True) -> dict:
+def run_task(task: dict, warm: bool = True, deliver: Callable[[dict], None] | None = None) -> dict:
     """Fly one run of a sweep and return its record.
 
     Parameters
@@ -52,6 +54,9 @@ def run_task(task: dict, warm: bool = True) -> dict:
     warm : bool
         Load the compiled kernel first (once per process; bit-identical to the Python
         one). False: a run flown while the pool's parent loads it (see local_pool).
+    deliver : callable or None
+        Called with the record as soon as it is known, before the plots of a kept
+        failed run are drawn: a sweep interrupted meanwhile keeps the run (local_pool).
 
     Returns
     -------
@@ -102,6 +107,13 @@ def run_task(task: dict, warm: bool = True) -> dict:
         error, exit_code = f"{type(exc).__name__}: {exc}", 3
     track = _track(run_dir)
     kept = run_dir.exists() and (keep == "all" or (keep == "failed" and exit_code != 0))
+    if run_dir.exists() and not kept:
+        shutil.rmtree(run_dir, ignore_errors=True)
+    record = {"index": task["index"], "run_id": task["run_id"], "exit_code": exit_code, "error": error,
+              "summary": summary, "track": track, "wall_s": round(time.monotonic() - t0, 4),
+              "run_dir": str(run_dir) if kept else None, "warnings": printed.getvalue()}
+    if deliver is not None:
+        deliver(record)
     if kept and exit_code != 0 and task.get("plot_failed", True):
         try:
             with contextlib.redirect_stderr(printed):
@@ -110,9 +122,8 @@ def run_task(task: dict, warm: bool = True) -> dict:
                 plot_run(run_dir)
                 write_report(run_dir)   # report.html with the plots now drawn
         except Exception as exc:  # the record matters more than its pictures
-            printed.write(f"no plots: {exc}\n")
-    if run_dir.exists() and not kept:
-        shutil.rmtree(run_dir, ignore_errors=True)
-    return {"index": task["index"], "run_id": task["run_id"], "exit_code": exit_code, "error": error,
-            "summary": summary, "track": track, "wall_s": round(time.monotonic() - t0, 4),
-            "run_dir": str(run_dir) if kept else None, "warnings": printed.getvalue()}
+            note = f"no plots: {exc}\n"
+            if deliver is not None:     # the record has gone: say it where the sweep's user sees it
+                sys.stderr.write(f"hil sweep: run {task['index']}: {note}")
+            record["warnings"] += note
+    return record

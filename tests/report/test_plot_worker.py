@@ -32,3 +32,20 @@ def test_a_worker_not_needed_is_ended():
     worker = PlotWorker()
     worker.stop()
     assert worker.proc.returncode is not None and worker.proc.stdout.closed
+
+
+def test_ctrl_c_does_not_reach_the_worker(tmp_path):
+    """Ctrl-C reaches the whole process group: the worker printed a KeyboardInterrupt
+    traceback on the run's stderr (issue 29, defect 9). It ignores SIGINT from before its
+    start, so the signal sent at once changes nothing; the host stops it itself."""
+    import os
+    import signal
+    worker = PlotWorker()
+    try:
+        os.kill(worker.proc.pid, signal.SIGINT)
+        worker.draw(tmp_path)
+        with pytest.raises(PlotFailed, match="no rows in states.csv or epochs.csv"):
+            worker.result()             # it answered: the signal did not end it
+    finally:
+        worker.stop()
+    assert worker.proc.returncode == 0

@@ -64,3 +64,46 @@ def test_sigkill_of_a_sweep_ends_its_workers_and_boards(write_sweep, tmp_path):
         proc.kill()
         proc.wait()
         proc.stderr.close()
+
+
+def test_a_record_is_delivered_before_the_runs_plots_are_drawn(monkeypatch, tmp_path):
+    """An interrupted sweep threw away failed runs that had flown but were still
+    plotting (issue 29, defect 9): the worker now sends the record first. Here the
+    "plots" wait for the parent to say it has the record (bounded: 60 s)."""
+    import hil.sweep.task
+    from hil.sweep.local_pool import LocalPool
+    go_r, go_w = os.pipe()
+    drawn = tmp_path / "drawn"
+
+    def fake(task, warm=True, deliver=None):
+        record = {"index": task["index"], "run_id": task["run_id"], "exit_code": 1}
+        deliver(record)
+        select.select([go_r], [], [], 60.0)
+        drawn.write_text("plots")
+        return record
+    monkeypatch.setattr(hil.sweep.task, "run_task", fake)    # forked workers see it
+    pool = LocalPool(1)
+    try:
+        records = pool.run([{"index": 0, "run_id": "r0"}])
+        assert next(records)["exit_code"] == 1
+        assert not drawn.exists()                # the record came while the plots were drawn
+        os.write(go_w, b"x")
+        assert list(records) == []
+    finally:
+        pool.close()                             # waits for the plots of the idle worker
+        os.close(go_r)
+        os.close(go_w)
+    assert drawn.read_text() == "plots"
+
+
+def test_run_task_delivers_a_failed_runs_record_before_its_plots(tmp_path):
+    from hil.sweep.task import run_task
+    seen = []
+    task = {"index": 0, "run_id": "r0", "base": str(Path(__file__).resolve().parents[2] / "bench.toml"),
+            "overrides": ["scenario.duration_s=3"], "run_dir": str(tmp_path / "runs" / "00000-r0"),
+            "keep": "failed", "plot_failed": True}
+    record = run_task(task, deliver=lambda r: seen.append((r["exit_code"], sorted(p.name for p in
+                                                            (tmp_path / "runs" / "00000-r0").glob("*.png")))))
+    assert seen == [(1, [])]                     # 3 s cannot make the switches: failed, no plots yet
+    assert record["exit_code"] == 1
+    assert {p.name for p in (tmp_path / "runs" / "00000-r0").glob("*.png")} == {"ground_track.png", "fig7_4.png"}

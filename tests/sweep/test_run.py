@@ -93,7 +93,7 @@ def test_keep_none_runs_write_only_their_record_and_give_the_same_rows(write_swe
 
 def test_a_dead_worker_costs_one_retry_then_the_run_is_lost(monkeypatch):
     import hil.sweep.task
-    def fake(task, warm=True):
+    def fake(task, warm=True, deliver=None):
         if task["index"] == 1 or task["attempt"] == 1:
             os._exit(9)        # the worker dies under the task
         return {"index": task["index"], "run_id": task["run_id"], "exit_code": 0, "attempt": task["attempt"]}
@@ -118,7 +118,7 @@ def test_workers_are_forked_warm_or_one_flies_cold_while_the_kernel_loads(monkey
     import hil.sweep.task
     monkeypatch.setattr(local_pool, "_kernel_loads_fast", lambda: fast)
     monkeypatch.setattr(hil.sweep.task, "run_task",
-                        lambda task, warm=True: {"index": task["index"], "warm": warm})
+                        lambda task, warm=True, deliver=None: {"index": task["index"], "warm": warm})
     pool = LocalPool(2)
     try:
         records = list(pool.run([{"index": i, "run_id": f"r{i}"} for i in range(6)]))
