@@ -147,9 +147,11 @@ def run(config, overrides, out, board_kind, uart0, io_port, baud, as_json, quiet
         cfg = load_config(config, sets)
     except ConfigError as exc:
         _junit(junit_xml, {}, {"config": config}, None, str(exc), "configuration")
+        _json_refusal(as_json, str(exc))
         _fail(str(exc), EXIT_USAGE)
     except OSError as exc:
         _junit(junit_xml, {}, {"config": config}, None, f"{config}: {exc.strerror}", "configuration")
+        _json_refusal(as_json, f"{config}: {exc.strerror}")
         _fail(f"{config}: {exc.strerror}", EXIT_USAGE)
     from hil.runner import run_bench
     signal.signal(signal.SIGTERM, _on_sigterm)
@@ -197,6 +199,13 @@ def run(config, overrides, out, board_kind, uart0, io_port, baud, as_json, quiet
     global _outputs_closed
     _outputs_closed = True      # the run directory, the JUnit XML and the tlog are closed
     sys.exit(result.exit_code)
+
+
+def _json_refusal(as_json: bool, error: str) -> None:
+    """``--json``: a refused configuration is JSON on stdout too (a script reads one
+    object whatever happened), beside the one line on stderr."""
+    if as_json:
+        click.echo(json.dumps({"complete": False, "passed": False, "error": error, "exit_code": EXIT_USAGE}))
 
 
 def _summary_on_disk(run_dir: Path) -> dict:

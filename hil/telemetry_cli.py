@@ -187,6 +187,14 @@ def decode(capture, fmt, framing, lat_hemisphere, lon_hemisphere, mavlink_addres
     dec = TelemetryDecoder(framing, lat_hemisphere, lon_hemisphere)
     name = "stdin" if capture == "-" else capture
 
+    if kml_path is not None:
+        # Checked before the decoding prints anything: a KML that cannot be written is a
+        # usage error, not a failure after the whole CSV.
+        from hil.rundir import RunDirError, make_writable_dir
+        try:
+            make_writable_dir(Path(kml_path).parent, "the --kml directory")
+        except RunDirError as exc:
+            _fail(f"--kml {kml_path}: {exc}")
     try:
         stream = sys.stdin.buffer if capture == "-" else open(capture, "rb")
     except OSError as exc:

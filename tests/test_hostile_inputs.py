@@ -250,3 +250,37 @@ def test_an_empty_out_is_a_usage_error(command):
     result = CliRunner().invoke(main, [*command, "--out", ""])
     assert result.exit_code == 2, result.output
     assert "Invalid value for '--out': expected a directory, got an empty string" in result.output
+
+
+def test_hil_run_json_prints_a_refused_configuration_on_stdout():
+    """Before: nothing on stdout, so a script reading the JSON got an empty document."""
+    import json
+    import subprocess
+    import sys
+    proc = subprocess.run([sys.executable, "-m", "hil", "run", "bench.toml", "--json", "--set", "wind.east_mpps=3"],
+                          capture_output=True, text=True, timeout=120, cwd=REPO)
+    assert proc.returncode == 2
+    data = json.loads(proc.stdout)
+    assert data["complete"] is False and data["exit_code"] == 2
+    assert data["error"] == proc.stderr.strip().removeprefix("hil: ")
+
+
+def test_a_kml_that_cannot_be_written_is_refused_before_any_csv():
+    """Before: the whole CSV went to stdout, then the KML failed."""
+    import subprocess
+    import sys
+    capture = REPO / "tests" / "golden" / "telemetry" / "straight-north-20s.tx0.bin"
+    proc = subprocess.run([sys.executable, "-m", "hil", "telemetry", "decode", str(capture), "--kml", "/proc/x/t.kml"],
+                          capture_output=True, text=True, timeout=120, cwd=REPO)
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert proc.stderr.strip() == ("error: --kml /proc/x/t.kml: /proc/x: cannot create the --kml directory: "
+                                   "No such file or directory")
+
+
+def test_sweep_json_counts_the_runs_of_a_grid(tmp_path):
+    """Before: ``"runs": 0`` for grid and list sweeps (the random-mode key)."""
+    from tests.sweep.conftest import GRID_2X2
+    path = tmp_path / "sweep.toml"
+    path.write_text(f'base = "{(REPO / "bench.toml").as_posix()}"\n' + GRID_2X2.replace("@DURATION@", "6"))
+    spec = load_sweep(path)
+    assert spec.to_json()["runs"] == 4 == len(expand(spec))

@@ -110,10 +110,20 @@ class SweepSpec:
     def keys(self) -> list[str]:
         return [p.key for p in self.params]
 
+    @property
+    def size(self) -> int:
+        """How many runs the sweep has."""
+        if self.mode == "grid":
+            return math.prod(len(p.values) for p in self.params)
+        if self.mode == "list":
+            return len(self.params[0].values)
+        return self.runs
+
     def to_json(self) -> dict:
         """The spec as plain data, for sweep.json."""
         return {"file": str(self.path), "base": str(self.base), "name": self.name, "mode": self.mode,
-                "seed": self.seed, "runs": self.runs, "set": list(self.fixed),
+                # A grid's or list's size follows from its values (``runs`` is random mode's).
+                "seed": self.seed, "runs": self.runs if self.mode == "random" else self.size, "set": list(self.fixed),
                 "params": [{k: v for k, v in p.__dict__.items()
                             if v not in ((), "", False) and not (isinstance(v, float) and math.isinf(v))}
                            for p in self.params]}
