@@ -54,7 +54,8 @@ class PlotWorker:
         import subprocess
 
         from hil.boards import _die_with_parent    # imported here: the child may take no lock
-        env = dict(os.environ, **ONE_BLAS_THREAD)
+        from hil.plotenv import matplotlib_env    # no matplotlib-* left in /tmp per run
+        env = dict(os.environ, **ONE_BLAS_THREAD, **matplotlib_env())
         self.proc = subprocess.Popen([sys.executable, "-m", "hil.report.plot_worker"],
                                      stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env,
                                      preexec_fn=functools.partial(_worker_signals, _die_with_parent),

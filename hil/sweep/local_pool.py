@@ -55,6 +55,9 @@ def _worker(conn: multiprocessing.connection.Connection, warm: bool, parent_pid:
     # here, so that each pipe's only other end is the parent's and its death shows as EOF.
     for other in inherited:
         other.close()
+    # A kept failed run's plots are drawn here: matplotlib's directory must outlive us.
+    from hil.plotenv import matplotlib_env
+    os.environ.update(matplotlib_env())
     # The sweep's parent owns Ctrl-C: it stops the workers itself.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)

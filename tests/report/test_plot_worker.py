@@ -49,3 +49,30 @@ def test_ctrl_c_does_not_reach_the_worker(tmp_path):
     finally:
         worker.stop()
     assert worker.proc.returncode == 0
+
+
+def test_a_home_that_cannot_hold_matplotlibs_files_leaves_no_directory_per_run(tmp_path, monkeypatch, run_dir):
+    """With ~/.config a file (unwritable for any user, root included) matplotlib made a
+    fresh matplotlib-* directory in the temporary directory at each run and the worker,
+    which leaves with os._exit, never removed it (issue 29, defect 14). Two runs now share
+    one directory of this user's."""
+    import tempfile
+    home, tmp = tmp_path / "home", tmp_path / "tmp"
+    home.mkdir()
+    tmp.mkdir()
+    (home / ".config").write_text("a file, not a directory")
+    monkeypatch.setenv("HOME", str(home))
+    monkeypatch.setenv("TMPDIR", str(tmp))
+    monkeypatch.delenv("XDG_CONFIG_HOME", raising=False)
+    monkeypatch.delenv("XDG_CACHE_HOME", raising=False)
+    monkeypatch.delenv("MPLCONFIGDIR", raising=False)
+    monkeypatch.setattr(tempfile, "tempdir", None)      # gettempdir() reads TMPDIR again
+    for _ in range(2):
+        worker = PlotWorker()
+        try:
+            worker.draw(run_dir)
+            assert len(worker.result()) == 2
+        finally:
+            worker.stop()
+    import os
+    assert sorted(p.name for p in tmp.iterdir()) == [f"hil-matplotlib-{os.getuid()}"]
