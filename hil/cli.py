@@ -182,6 +182,8 @@ def run(config, overrides, out, board_kind, uart0, io_port, baud, as_json, quiet
     except (KeyboardInterrupt, _Interrupted):
         if ground_station is not None:
             ground_station.close("interrupted")
+        from hil.rundir import write_interrupted_reports
+        write_interrupted_reports(run_dir, cfg)     # the run's KML and report, of what flew
         click.echo(f"hil: interrupted; everything up to the last epoch is in {run_dir}", err=True)
         _junit(junit_xml, _summary_on_disk(run_dir), cfg, run_dir, "interrupted")
         sys.exit(EXIT_INTERRUPTED)

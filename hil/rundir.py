@@ -96,3 +96,23 @@ def prepare_run_dir(path: str | Path) -> list[str]:
                 raise RunDirError(f"{old}: cannot remove the last run's file: {exc.strerror or exc}") from None
             removed.append(name)
     return removed
+
+
+def write_interrupted_reports(run_dir: str | Path, cfg) -> None:
+    """An interrupted run's track.kml, properties.json and report.html, made from what it
+    wrote so far: what a finished run ends with, less the plots (``hil plot RUN_DIR``
+    draws them). Nothing with ``output.logs = false``, as for a finished run.
+
+    A report that cannot be written is said on stderr: the data files matter more.
+    """
+    if not cfg.output.logs:
+        return
+    import click
+
+    from hil.groundstation.kml import write_run_kml
+    from hil.report.html import write_run_report
+    try:
+        write_run_kml(run_dir)
+    except OSError as exc:
+        click.echo(f"hil: no track.kml: {exc}", err=True)
+    write_run_report(run_dir, cfg)

@@ -152,3 +152,16 @@ def test_a_run_imports_only_what_it_uses(tmp_path, args):
     assert json.loads(proc.stdout.strip().splitlines()[-1]) == [], proc.stderr
     if "output.plots=false" not in args and args[0] == "run":
         assert (tmp_path / "run" / "fig7_4.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_an_interrupted_run_still_gets_its_report_and_kml(tmp_path):
+    """Before: an interrupted run had no report.html, properties.json or track.kml
+    (issue 29, defect 9); they are made from what it flew."""
+    proc = _start_and_wait_for_epoch(tmp_path, 3)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err
+    for name in ("report.html", "properties.json", "track.kml"):
+        assert (tmp_path / name).stat().st_size > 0, name
+    assert "<kml" in (tmp_path / "track.kml").read_text()
