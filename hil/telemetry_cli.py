@@ -189,12 +189,10 @@ def decode(capture, fmt, framing, lat_hemisphere, lon_hemisphere, mavlink_addres
 
     if kml_path is not None:
         # Checked before the decoding prints anything: a KML that cannot be written is a
-        # usage error, not a failure after the whole CSV.
-        from hil.rundir import RunDirError, make_writable_dir
-        try:
-            make_writable_dir(Path(kml_path).parent, "the --kml directory")
-        except RunDirError as exc:
-            _fail(f"--kml {kml_path}: {exc}")
+        # usage error, not a failure after the whole CSV. (Nothing is created here.)
+        parent = Path(kml_path).parent
+        if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+            _fail(f"cannot write {kml_path}: {parent} is not a writable directory")
     try:
         stream = sys.stdin.buffer if capture == "-" else open(capture, "rb")
     except OSError as exc:

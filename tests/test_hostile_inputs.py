@@ -273,8 +273,7 @@ def test_a_kml_that_cannot_be_written_is_refused_before_any_csv():
     proc = subprocess.run([sys.executable, "-m", "hil", "telemetry", "decode", str(capture), "--kml", "/proc/x/t.kml"],
                           capture_output=True, text=True, timeout=120, cwd=REPO)
     assert proc.returncode == 2 and proc.stdout == ""
-    assert proc.stderr.strip() == ("error: --kml /proc/x/t.kml: /proc/x: cannot create the --kml directory: "
-                                   "No such file or directory")
+    assert proc.stderr.strip() == "error: cannot write /proc/x/t.kml: /proc/x is not a writable directory"
 
 
 def test_sweep_json_counts_the_runs_of_a_grid(tmp_path):
