@@ -39,8 +39,6 @@ from typing import TYPE_CHECKING, Iterable
 
 import pytest
 
-from hil.bounded import loads_toml, read_bytes
-
 if TYPE_CHECKING:
     # hil is imported where used: loading the plugin into every pytest session stays cheap
     from hil.config import BenchConfig
@@ -168,6 +166,7 @@ def scenario_overrides(path: Path) -> list[str]:
 
     A scenario file has the form of bench.toml and holds only what it changes.
     """
+    from hil.bounded import loads_toml, read_bytes
     from hil.config import ConfigError, load_config
     try:
         raw = loads_toml(read_bytes(path).decode("utf-8"))

@@ -53,7 +53,8 @@ class Link(abc.ABC):
     def send_pending(self) -> None:
         """Send as much of the outbox as the far end takes now (never waits)."""
         while self._outbox:
-            n = self.write_some(bytes(self._outbox))
+            with memoryview(self._outbox) as view:   # no copy of a long outbox per write
+                n = self.write_some(view)
             if n == 0:
                 return
             del self._outbox[:n]
@@ -71,7 +72,7 @@ class Link(abc.ABC):
         return n
 
     @abc.abstractmethod
-    def write_some(self, data: bytes) -> int:
+    def write_some(self, data: bytes | memoryview) -> int:
         """Send what the far end takes now of ``data`` without waiting; return the count.
 
         Raises

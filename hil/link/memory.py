@@ -29,7 +29,7 @@ class MemoryLink(Link):
         a.peer, b.peer = b, a
         return a, b
 
-    def write_some(self, data: bytes) -> int:
+    def write_some(self, data: bytes | memoryview) -> int:
         """Deliver all of ``data`` at once (an in-memory pipe is never full)."""
         if self.closed or self.peer is None or self.peer.closed:
             raise LinkClosed(f"{self.name}: the other end is closed")

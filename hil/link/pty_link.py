@@ -46,7 +46,7 @@ class PtyLink(Link):
     def fileno(self) -> int:
         return self.master_fd
 
-    def write_some(self, data: bytes) -> int:
+    def write_some(self, data: bytes | memoryview) -> int:
         if self._closed:
             raise LinkClosed(f"{self.name}: closed")
         try:

@@ -27,7 +27,7 @@ class SerialLink(Link):
         except Exception:  # loop:// and other URL handlers have no descriptor
             return None
 
-    def write_some(self, data: bytes) -> int:
+    def write_some(self, data: bytes | memoryview) -> int:
         fd = self.fileno()
         try:
             if fd is None:

@@ -11,8 +11,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from hil.sweep import results as res
 from hil.outlock import DirLock, DirLocked
+from hil.sweep import results as res
 from hil.sweep.journal import AppendLog
 from hil.sweep.spec import RunSpec, SweepError, SweepSpec, expand, load_sweep, validate
 
