@@ -1,7 +1,8 @@
 """``hil sweep SWEEP.toml``: the command line of :mod:`hil.sweep`.
 
 Exit codes: 0 every run passed, 1 a run failed a criterion, 2 a bad sweep file or
-option, 3 a run errored or was lost, 130 interrupted (finished runs are kept).
+option, 3 a run errored or was lost, 5 an output did not fit (disk full), 130
+interrupted (finished runs are kept).
 """
 from __future__ import annotations
 
