@@ -4,6 +4,7 @@ waited forever. What the far end does not take is queued and goes while the host
 for the board's answer; a board that takes nothing fails within the watchdog."""
 import json
 import os
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -103,13 +104,13 @@ def test_a_board_that_takes_nothing_fails_within_the_watchdog(tmp_path):
     up after ``timeout_s`` instead of hanging on the full pty."""
     board = EmulatedBoard(stderr_path=tmp_path / "board-stderr.log", timeout_s=0.5)
     try:
-        os.kill(board.pid, 19)                        # SIGSTOP
+        os.kill(board.pid, signal.SIGSTOP)
         board.send_uart0(b"\x01" * BIG)
         board.send_io_lines([iop.sync_line(BIG)])
         with pytest.raises(BoardFailure, match="did not answer barrier"):
             board.collect(until_sync=BIG)
     finally:
-        os.kill(board.pid, 18)                        # SIGCONT, so that it can be killed cleanly
+        os.kill(board.pid, signal.SIGCONT)             # so that it can be killed cleanly
         board.close(kill=True)
 
 
