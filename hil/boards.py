@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import BinaryIO
 
-from hil.link import Link, LinkError, PtyLink, open_link
+from hil.link import Link, LinkError, PtyLink, open_link, read_sending
 from hil.link import io_protocol as iop
 
 
@@ -149,7 +149,9 @@ class BoardHandle:
         """Board lines that have arrived on io, as bytes, not yet consumed. A hello (after
         a reset) is noted as it is read."""
         assert self.io is not None
-        lines = self._lines.feed_lines(self.io.read(timeout_s))
+        # Queued uart0 bytes go out while we wait: a lock-step board drains uart0 only
+        # at a barrier, so a long run is delivered as the board takes it (hil/link/base.py).
+        lines = self._lines.feed_lines(read_sending(self.io, timeout_s, (self.uart0,)))
         for line in lines:
             if line[:2] == b"H ":
                 msg = iop.parse_board_line(line.decode("ascii", "replace"))
@@ -376,6 +378,7 @@ class EmulatedBoard(BoardHandle):
         if self._barriers_sent > self._acks_taken:
             self.collect(until_sync=0, last_barrier=True)
         self.io.write(iop.NEW_BOARD_LINE)
+        self.uart0.drop_pending()       # the renewed board drops what the old one never took
         self._new_exchange()
 
     def _wait_io(self, timeout_s: float) -> list:
@@ -428,3 +431,18 @@ class SerialBoard(BoardHandle):
             self.send_io_lines([iop.IDENTIFY_LINE])
             self.wait_hello()
             self.lockstep = bool(self.hello and self.hello.lockstep)
+            if not self.lockstep:
+                self._reset_from_power_on()
+
+    def _reset_from_power_on(self) -> None:
+        """``R``, and wait for the new hello: a real-time board runs on between runs, so
+        without it a run would inherit the last flight's waypoint index and calibration
+        (an emulated board is a new process each run). docs/io-protocol.md, "A real-time
+        board"."""
+        self.hello = None
+        self.send_io_lines([iop.RESET_LINE])
+        try:
+            self.wait_hello()
+        except BoardFailure as exc:
+            raise BoardFailure(f"{exc} after R (reset): a bridge resets the board on R and answers "
+                               "with its hello (docs/io-protocol.md)") from None

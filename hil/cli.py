@@ -20,8 +20,12 @@ from pathlib import Path
 import click
 
 from hil.groundstation.address import DEFAULT_MAVLINK_ADDRESS, check_mavlink_option
+from hil.options import finite, not_empty
+from hil.outfiles import full_disk
 
 EXIT_PASSED, EXIT_FAILED, EXIT_USAGE, EXIT_BOARD, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 4, 130
+#: An output did not fit (disk full, quota, file size limit): docs/robustness.md.
+EXIT_OUTPUT = 5
 
 
 #: Subcommands kept in modules of their own, imported only when they run (``hil run``
@@ -102,7 +106,8 @@ def _on_sigterm(signum, frame):
 @click.argument("config", type=click.Path(dir_okay=False), default="bench.toml")
 @click.option("--set", "overrides", multiple=True, metavar="SECTION.KEY=VALUE",
               help="Override one configuration value (repeatable), e.g. gps.pos_noise_m=2.")
-@click.option("--out", type=click.Path(file_okay=False), help="Run directory (default: output.dir/<timestamp>).")
+@click.option("--out", type=click.Path(file_okay=False), callback=not_empty,
+              help="Run directory (default: output.dir/<timestamp>).")
 @click.option("--board", "board_kind", type=click.Choice(["emulated", "serial", "model", "native"]),
               help="Override board.kind.")
 @click.option("--firmware", "firmware", multiple=True, metavar="SRC.c",
@@ -119,7 +124,7 @@ def _on_sigterm(signum, frame):
               metavar="[ADDRESS]", callback=check_mavlink_option,
               help=f"Send telemetry and truth as MAVLink to ADDRESS (pymavlink form; alone: "
               f"{DEFAULT_MAVLINK_ADDRESS}) and log it to mavlink.tlog; see docs/ground-station.md.")
-@click.option("--pace", type=click.FloatRange(min=0, min_open=True), default=None, metavar="N",
+@click.option("--pace", type=click.FloatRange(min=0, min_open=True), default=None, metavar="N", callback=finite,
               help="Hold an emulated run to N times real time for watching (1 = real time); same bytes.")
 @click.option("--junit-xml", "junit_xml", type=click.Path(dir_okay=False),
               help="Also write the result as JUnit XML: a testcase for the board and one per criterion.")
@@ -146,9 +151,11 @@ def run(config, overrides, out, board_kind, firmware, uart0, io_port, baud, as_j
         cfg = load_config(config, sets)
     except ConfigError as exc:
         _junit(junit_xml, {}, {"config": config}, None, str(exc), "configuration")
+        _json_refusal(as_json, str(exc))
         _fail(str(exc), EXIT_USAGE)
     except OSError as exc:
         _junit(junit_xml, {}, {"config": config}, None, f"{config}: {exc.strerror}", "configuration")
+        _json_refusal(as_json, f"{config}: {exc.strerror}")
         _fail(f"{config}: {exc.strerror}", EXIT_USAGE)
     from hil.runner import run_bench
     signal.signal(signal.SIGTERM, _on_sigterm)
@@ -179,6 +186,8 @@ def run(config, overrides, out, board_kind, firmware, uart0, io_port, baud, as_j
     except (KeyboardInterrupt, _Interrupted):
         if ground_station is not None:
             ground_station.close("interrupted")
+        from hil.rundir import write_interrupted_reports
+        write_interrupted_reports(run_dir, cfg)     # the run's KML and report, of what flew
         click.echo(f"hil: interrupted; everything up to the last epoch is in {run_dir}", err=True)
         _junit(junit_xml, _summary_on_disk(run_dir), cfg, run_dir, "interrupted")
         sys.exit(EXIT_INTERRUPTED)
@@ -196,6 +205,13 @@ def run(config, overrides, out, board_kind, firmware, uart0, io_port, baud, as_j
     global _outputs_closed
     _outputs_closed = True      # the run directory, the JUnit XML and the tlog are closed
     sys.exit(result.exit_code)
+
+
+def _json_refusal(as_json: bool, error: str) -> None:
+    """``--json``: a refused configuration is JSON on stdout too (a script reads one
+    object whatever happened), beside the one line on stderr."""
+    if as_json:
+        click.echo(json.dumps({"complete": False, "passed": False, "error": error, "exit_code": EXIT_USAGE}))
 
 
 def _summary_on_disk(run_dir: Path) -> dict:
@@ -318,6 +334,9 @@ def _entry() -> None:
         _quiet_exit(0)
     except OSError as exc:
         where = f"{exc.filename}: " if exc.filename else ""
+        if full_disk(exc):
+            _quiet_exit(EXIT_OUTPUT, f"hil: {where}{exc.strerror or exc}: an output did not fit "
+                        "(what was written before stays)")
         _quiet_exit(EXIT_USAGE, f"hil: {where}{exc.strerror or exc}")
     except Exception as exc:
         if os.environ.get("HIL_DEBUG"):

@@ -1239,9 +1239,10 @@ def _check_across(cfg: BenchConfig, ctx: _Ctx) -> None:
             stated = [k for k in ("hot", "warm", "cold") if getattr(profile, f"{k}_start_s") is not None]
             raise ctx.error("[gps]", "start", f"expected one of the start times the {gps.receiver} profile states "
                             f"({', '.join(stated)}), got {_show(gps.start)}", ("gps", "start"), ("gps", "receiver"))
-    if gps.capture and not Path(gps.capture).is_file():
+    from hil.bounded import input_problem    # "a directory", "no such file", ...
+    if gps.capture and (problem := input_problem(gps.capture)):
         raise ctx.error("[gps]", "capture", f"expected a readable NMEA log file, got {_show(gps.capture)} "
-                        "(no such file)", ("gps", "capture"))
+                        f"({problem})", ("gps", "capture"))
     if board.kind == "serial" and board.command_source == "dac" and not board.io:
         raise ctx.error("[board]", "io", 'expected a port path or pyserial URL when command_source = "dac" '
                         'and kind = "serial", got ""', ("board", "io"), ("board", "command_source"), ("board", "kind"))
@@ -1300,11 +1301,15 @@ def _parse_override(text: str) -> tuple[str, str, Any]:
     if not sep or len(parts) != 2 or not all(parts):
         raise ConfigError(f"--set {text}: expected SECTION.KEY=VALUE, e.g. gps.pos_noise_m=2")
     raw = raw.strip()
+    from hil.bounded import loads_toml     # deep nesting is a TOML error, not a RecursionError
     try:
-        value = tomllib.loads(f"v = {raw}")["v"]
+        parsed = loads_toml(f"v = {raw}")
     except tomllib.TOMLDecodeError:
-        value = raw  # a bare word such as serial or /dev/ttyUSB0
-    return parts[0], parts[1], value
+        return parts[0], parts[1], raw  # a bare word such as serial or /dev/ttyUSB0
+    if list(parsed) != ["v"]:
+        # "1\nx = 2": more TOML after the value, which would be dropped without a word.
+        raise ConfigError(f"--set {text!r}: expected one value after '=', got more TOML after it")
+    return parts[0], parts[1], parsed["v"]
 
 
 def _from_table(raw: dict, source: str, overrides: Iterable[str]) -> BenchConfig:
@@ -1339,8 +1344,9 @@ def loads_config(text: str, source: str = "<string>", overrides: Iterable[str] =
         Syntax error (with line and column), unknown section or key, wrong type or
         a value out of its range.
     """
+    from hil.bounded import loads_toml     # deep nesting is a TOML error, not a RecursionError
     try:
-        raw = tomllib.loads(text)
+        raw = loads_toml(text)
     except tomllib.TOMLDecodeError as e:
         m = re.search(r"\(at line (\d+), column (\d+)\)", str(e))
         msg = re.sub(r"\s*\(at .*\)$", "", str(e))
@@ -1365,8 +1371,9 @@ def load_config(path: str | Path, overrides: Iterable[str] = ()) -> BenchConfig:
     ConfigError
         The file cannot be read or the configuration is invalid.
     """
+    from hil.bounded import read_bytes      # within a stated size: /dev/zero is refused
     try:
-        text = Path(path).read_bytes().decode("utf-8")
+        text = read_bytes(path).decode("utf-8")
     except OSError as e:
         raise ConfigError(f"{path}: cannot read: {e.strerror or e}") from None
     except UnicodeDecodeError as e:
@@ -1427,6 +1434,10 @@ def config_warnings(cfg: BenchConfig) -> list[str]:
     elif fw.h_d_m <= sc.ground_alt_msl_m:
         out.append(f"{src}: [firmware] h_d_m = {fw.h_d_m} m is not above the ground ([scenario] ground_alt_msl_m = "
                    f"{_fmt(sc.ground_alt_msl_m)} m): the firmware's set point flies the aircraft into it")
+    if cfg.board.kind == "serial" and not cfg.board.io:
+        # Without io the host cannot send R: the board keeps its state between runs.
+        out.append(f"{src}: [board] io is not set: the host cannot reset the board (R), so a run starts "
+                   "from whatever state the last one left (waypoint index, calibration): power-cycle it first")
     if cfg.board.kind == "emulated" and cfg.board.baud != LISTING_UART0_BAUD:
         out.append(f"{src}: [board] baud = {cfg.board.baud}: the listing sets UART0 to {LISTING_UART0_BAUD} baud "
                    "(UBR0 = 3, UMCTL0 = 0x4A from ACLK); the emulated board is taken to be built for the new rate")

@@ -119,6 +119,14 @@ def pytest_configure(config):
                          out_dir=invocation / (o.hil_out or os.path.join("runs", "pytest")),
                          keep=o.hil_keep, worker=worker, options=options)
     config.stash[_SETTINGS] = settings
+    if o.hil_out:
+        # An --hil-out that cannot hold run directories (a file, /proc/x) is a usage
+        # error now, not a traceback in the first fixture that writes there.
+        from hil.rundir import RunDirError, make_writable_dir
+        try:
+            make_writable_dir(settings.out_dir, "the --hil-out directory")
+        except RunDirError as exc:
+            raise pytest.UsageError(f"--hil-out {o.hil_out}: {exc}") from None
     config.pluginmanager.register(_KeptReport(), "hil-kept-report")
     if _explicit(config):
         # A bad --hil-set is the user's typo: say which key, before anything is collected.
@@ -158,9 +166,10 @@ def scenario_overrides(path: Path) -> list[str]:
 
     A scenario file has the form of bench.toml and holds only what it changes.
     """
+    from hil.bounded import loads_toml, read_bytes
     from hil.config import ConfigError, load_config
     try:
-        raw = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+        raw = loads_toml(read_bytes(path).decode("utf-8"))
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read: {exc.strerror or exc}") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError):

@@ -1,7 +1,8 @@
 """``hil sweep SWEEP.toml``: the command line of :mod:`hil.sweep`.
 
 Exit codes: 0 every run passed, 1 a run failed a criterion, 2 a bad sweep file or
-option, 3 a run errored or was lost, 130 interrupted (finished runs are kept).
+option, 3 a run errored or was lost, 5 an output did not fit (disk full), 130
+interrupted (finished runs are kept).
 """
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ from pathlib import Path
 
 import click
 
+from hil.options import not_empty
 from hil.sweep.task import KEEP_CHOICES
 
 
@@ -33,7 +35,8 @@ def _on_sigterm(signum, frame):
               help="Worker processes (default: one per core; for local-dask, its worker count).")
 @click.option("--scheduler", metavar="ADDRESS",
               help="Run on a Dask cluster: tcp://HOST:8786, or local-dask to start a LocalCluster.")
-@click.option("--out", type=click.Path(file_okay=False), help="Sweep directory (default: runs/sweep-<name>-<time>).")
+@click.option("--out", type=click.Path(file_okay=False), callback=not_empty,
+              help="Sweep directory (default: runs/sweep-<name>-<time>).")
 @click.option("--resume", is_flag=True, help="Fly only the runs not yet in --out's results.csv.")
 @click.option("--keep", type=click.Choice(KEEP_CHOICES), default="failed", show_default=True,
               help="Which run directories to keep under OUT/runs.")
@@ -99,6 +102,11 @@ def sweep(sweep_file, workers, scheduler, out, resume, keep, progress_mode, map_
         if bar is not None:
             bar.__exit__(None, None, None)
     s = result.summary
+    resumed = s.get("resumed")
+    if resumed and (resumed["flown_again"] or resumed["torn_line_dropped"]):
+        torn = "; a torn last line of results.csv dropped" if resumed["torn_line_dropped"] else ""
+        click.echo(f"hil sweep: resumed: {resumed['kept']} runs kept, {resumed['flown_again']} lost or "
+                   f"errored runs flown again{torn}", err=True)
     if as_json:
         click.echo(json.dumps(s, indent=2, default=str))
     else:

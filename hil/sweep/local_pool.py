@@ -25,6 +25,11 @@ if TYPE_CHECKING:
     from multiprocessing.connection import _ConnectionBase
 
 
+#: How long an idle worker may take to stop (s): it may still be drawing the plots of a
+#: kept failed run whose record it has sent.
+STOP_TIMEOUT_S = 120.0
+
+
 def warm_up() -> None:
     """Load what every run needs once: the bench's modules and the compiled kernel."""
     import hil.runner  # noqa: F401
@@ -38,7 +43,21 @@ def _kernel_loads_fast() -> bool:
     return native.entry_path() is not None
 
 
-def _worker(conn: multiprocessing.connection.Connection, warm: bool) -> None:
+def _worker(conn: multiprocessing.connection.Connection, warm: bool, parent_pid: int,
+            inherited: list) -> None:
+    # A worker dies with the sweep, and its board with it (PR_SET_PDEATHSIG, as for a
+    # board), even when the sweep is SIGKILLed and can stop nobody (docs/robustness.md).
+    from hil.boards import _die_with_parent
+    _die_with_parent()
+    if os.getppid() != parent_pid:
+        os._exit(1)                 # the sweep died before the line above: nobody to serve
+    # A forked worker holds copies of the parent's ends of its siblings' pipes: closed
+    # here, so that each pipe's only other end is the parent's and its death shows as EOF.
+    for other in inherited:
+        other.close()
+    # A kept failed run's plots are drawn here: matplotlib's directory must outlive us.
+    from hil.plotenv import matplotlib_env
+    os.environ.update(matplotlib_env())
     # The sweep's parent owns Ctrl-C: it stops the workers itself.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
@@ -50,7 +69,16 @@ def _worker(conn: multiprocessing.connection.Connection, warm: bool) -> None:
             return
         if task is None:
             return
-        conn.send(run_task(task, warm=warm))
+        # The record goes as soon as it is known, before a kept failed run's plots are
+        # drawn: an interrupt while they are drawn no longer costs the run.
+        delivered: list[dict] = []
+
+        def deliver(record: dict) -> None:
+            conn.send(record)
+            delivered.append(record)
+        record = run_task(task, warm=warm, deliver=deliver)
+        if not delivered:
+            conn.send(record)
 
 
 class _Slot:
@@ -61,10 +89,12 @@ class _Slot:
     kernel, bit for bit the same, and loads nothing.
     """
 
-    def __init__(self, ctx: ForkContext | SpawnContext, warm: bool = True):
+    def __init__(self, ctx: ForkContext | SpawnContext, warm: bool = True, siblings: list | None = None):
         self.conn, child = ctx.Pipe()
         self.warm = warm
-        self.proc = ctx.Process(target=_worker, args=(child, warm), daemon=True)
+        # Only a forked child inherits the siblings' pipes (a spawned one gets its own).
+        inherited = [s.conn for s in siblings or ()] if ctx.get_start_method() == "fork" else []
+        self.proc = ctx.Process(target=_worker, args=(child, warm, os.getpid(), inherited), daemon=True)
         self.proc.start()
         child.close()
         self.task: dict | None = None
@@ -78,7 +108,7 @@ class _Slot:
                     self.conn.send(None)
                 except OSError:
                     pass
-        self.proc.join(timeout=None if kill else 5)
+        self.proc.join(timeout=None if kill else STOP_TIMEOUT_S)
         if self.proc.is_alive():
             self.proc.kill()
             self.proc.join()
@@ -113,10 +143,10 @@ class LocalPool(Executor):
         if warming:
             warmed_r, warmed_w = multiprocessing.Pipe(duplex=False)
             loader = threading.Thread(target=self._warm_parent, args=(warmed_w,), daemon=True)
-            self._slots.append(_Slot(self._ctx, warm=False))
+            self._slots.append(_Slot(self._ctx, warm=False, siblings=self._slots))
             loader.start()
         while len(self._slots) < n_slots and not warming:
-            self._slots.append(_Slot(self._ctx))
+            self._slots.append(_Slot(self._ctx, siblings=self._slots))
         busy = 0
         while pending or busy:
             for slot in self._slots:
@@ -137,7 +167,7 @@ class LocalPool(Executor):
                     warmed_r.close()
                     warming = False
                     while len(self._slots) < n_slots:
-                        self._slots.append(_Slot(self._ctx))
+                        self._slots.append(_Slot(self._ctx, siblings=self._slots))
                     continue
                 slot = watched
                 if slot.task is None:
@@ -155,7 +185,7 @@ class LocalPool(Executor):
                     if not slot.warm and not warming and pending:
                         # its first run is done and a warm worker can be had: swap
                         slot.stop()
-                        self._slots[self._slots.index(slot)] = _Slot(self._ctx)
+                        self._slots[self._slots.index(slot)] = _Slot(self._ctx, siblings=self._slots)
                     yield record
                     continue
                 # The worker died under this task: replace it, retry the task once.
@@ -167,7 +197,7 @@ class LocalPool(Executor):
                 if warming:
                     # No fork while the loader thread may hold an import lock.
                     loader.join()
-                self._slots[self._slots.index(slot)] = _Slot(self._ctx)
+                self._slots[self._slots.index(slot)] = _Slot(self._ctx, siblings=self._slots)
                 slot.conn.close()
                 if task["attempt"] < MAX_ATTEMPTS:
                     pending.appendleft(dict(task, attempt=task["attempt"] + 1))

@@ -19,11 +19,14 @@ import itertools
 import json
 import math
 import os
+import re
 import shlex
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
+
+from hil.bounded import input_problem, loads_toml, read_bytes
 
 MODES = ("grid", "random", "list")
 DISTRIBUTIONS = ("normal", "uniform", "choice")
@@ -34,6 +37,8 @@ MAX_TRUNCATION_DRAWS = 10_000
 
 _TOP_KEYS = ("base", "sweep")
 _SWEEP_KEYS = ("name", "mode", "seed", "runs", "set", "param")
+#: What a sweep's name may be: it names its directory, runs/sweep-<name>-<time>.
+_PLAIN_NAME = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9._-]{0,99}")
 _PARAM_KEYS = ("key", "values", "linspace", "dist", "mean", "sd", "low", "high", "integer")
 
 
@@ -105,10 +110,20 @@ class SweepSpec:
     def keys(self) -> list[str]:
         return [p.key for p in self.params]
 
+    @property
+    def size(self) -> int:
+        """How many runs the sweep has."""
+        if self.mode == "grid":
+            return math.prod(len(p.values) for p in self.params)
+        if self.mode == "list":
+            return len(self.params[0].values)
+        return self.runs
+
     def to_json(self) -> dict:
         """The spec as plain data, for sweep.json."""
         return {"file": str(self.path), "base": str(self.base), "name": self.name, "mode": self.mode,
-                "seed": self.seed, "runs": self.runs, "set": list(self.fixed),
+                # A grid's or list's size follows from its values (``runs`` is random mode's).
+                "seed": self.seed, "runs": self.runs if self.mode == "random" else self.size, "set": list(self.fixed),
                 "params": [{k: v for k, v in p.__dict__.items()
                             if v not in ((), "", False) and not (isinstance(v, float) and math.isinf(v))}
                            for p in self.params]}
@@ -252,7 +267,7 @@ def load_sweep(path: str | Path) -> SweepSpec:
     path = Path(path)
     w = _Where(path)
     try:
-        raw = tomllib.loads(path.read_bytes().decode("utf-8"))
+        raw = loads_toml(read_bytes(path).decode("utf-8"))
     except OSError as exc:
         raise SweepError(f"{path}: cannot read: {exc.strerror or exc}") from None
     except UnicodeDecodeError as exc:
@@ -264,8 +279,11 @@ def load_sweep(path: str | Path) -> SweepSpec:
     if not isinstance(base, str) or not base:
         raise w.error("base", 'expected the bench file the runs start from, e.g. base = "bench.toml"')
     base_path = Path(os.path.normpath(Path(base) if Path(base).is_absolute() else path.parent / base))
-    if not base_path.is_file():
-        raise w.error("base", f"{base_path}: no such file")
+    problem = input_problem(base_path)
+    if problem:
+        raise w.error("base", f"{base_path}: {problem}")
+    if base_path.resolve() == path.resolve():
+        raise w.error("base", f"{base_path} is this sweep file: expected the bench file the runs start from")
     sw = raw.get("sweep")
     if not isinstance(sw, dict):
         raise w.error("[sweep]", "missing: expected a [sweep] table with name, mode and [[sweep.param]]")
@@ -273,6 +291,10 @@ def load_sweep(path: str | Path) -> SweepSpec:
     name = sw.get("name", path.stem)
     if not isinstance(name, str) or not name:
         raise w.error("[sweep] name", f"expected a non-empty string, got {name!r}")
+    if not _PLAIN_NAME.fullmatch(name):
+        # The name becomes a directory under runs/: "x/../../escaped" would write elsewhere.
+        raise w.error("[sweep] name", f"expected a plain name (letters, digits, '.', '-', '_'; not "
+                      f"starting with '.'; at most 100 characters), got {name[:120]!r}")
     mode = sw.get("mode", "grid")
     if mode not in MODES:
         raise w.error("[sweep] mode", f"expected one of {', '.join(MODES)}, got {mode!r}" + _suggest(str(mode), MODES))
@@ -350,6 +372,15 @@ def validate(spec: SweepSpec, runs: list[RunSpec]) -> None:
         with the configuration model's own message.
     """
     from hil.config import ConfigError, load_config
+    first_of: dict[str, RunSpec] = {}
+    for run in runs:
+        twin = first_of.setdefault(run.run_id, run)
+        if twin is not run:
+            # One run_id for two runs: --resume could never tell them apart, and a sweep
+            # that flew one would wait for the other forever.
+            same = ", ".join(f"{k} = {v!r}" for k, v in run.values.items())
+            raise SweepError(f"{spec.path}: runs {twin.index} and {run.index} are the same run ({same}): "
+                             "expected every run to differ in a swept value")
     try:
         load_config(spec.base, spec.fixed)
     except ConfigError as exc:
