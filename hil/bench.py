@@ -272,6 +272,7 @@ class Bench:
         #: The row of the last epoch ended (for hooks called after each epoch); earlier
         #: rows are in epochs.csv only.
         self.last_epoch_row: EpochRow | None = None
+        self.fix_truth: dict[str, float] = {}     # truth at the last fix beyond the epoch row
         self.findings: list[dict] = []
         self._open_findings: dict = {}
         self._epoch_findings = 0
@@ -721,6 +722,10 @@ class Bench:
         w, mon = self.world, self.monitor
         s = w.state
         out = w.outputs()
+        # What the epoch row leaves out, for a ground station's truth vehicle (hil.groundstation).
+        self.fix_truth = {"psi_rad": float(s[5]), "p_rad_s": float(s[9]), "q_rad_s": float(s[10]),
+                          "r_rad_s": float(s[11]), "airspeed_mps": out.airspeed_mps, "vn_mps": out.vn_mps,
+                          "ve_mps": out.ve_mps, "vd_mps": out.vd_mps}
         return {
             "waypoint_index": mon.index,
             "cross_track_m": mon.cross_track_m(s[0], s[1]),

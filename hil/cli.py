@@ -18,7 +18,7 @@ from pathlib import Path
 
 import click
 
-from hil.groundstation.address import DEFAULT_MAVLINK_ADDRESS, check_mavlink_option
+from hil.groundstation.address import DEFAULT_MAVLINK_ADDRESS, check_mavlink_option, check_sysid_option
 
 EXIT_PASSED, EXIT_FAILED, EXIT_USAGE, EXIT_BOARD, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 4, 130
 
@@ -116,12 +116,15 @@ def _on_sigterm(signum, frame):
               metavar="[ADDRESS]", callback=check_mavlink_option,
               help=f"Send telemetry and truth as MAVLink to ADDRESS (pymavlink form; alone: "
               f"{DEFAULT_MAVLINK_ADDRESS}) and log it to mavlink.tlog; see docs/ground-station.md.")
+@click.option("--mavlink-sysid", "mavlink_sysids", default=None, metavar="N[,M]", callback=check_sysid_option,
+              help="MAVLink system ids of the telemetry and the truth vehicle (default 1,2; N alone: N and "
+              "N+1), to keep clear of a real or SITL vehicle.")
 @click.option("--pace", type=click.FloatRange(min=0, min_open=True), default=None, metavar="N",
               help="Hold an emulated run to N times real time for watching (1 = real time); same bytes.")
 @click.option("--junit-xml", "junit_xml", type=click.Path(dir_okay=False),
               help="Also write the result as JUnit XML: a testcase for the board and one per criterion.")
 def run(config, overrides, out, board_kind, uart0, io_port, baud, as_json, quiet, progress_mode,
-        mavlink_address, pace, junit_xml):
+        mavlink_address, mavlink_sysids, pace, junit_xml):
     """Run the bench described by CONFIG (default bench.toml)."""
     from hil.config import ConfigError, load_config
     if junit_xml:
@@ -164,7 +167,7 @@ def run(config, overrides, out, board_kind, uart0, io_port, baud, as_json, quiet
         from hil.groundstation import GroundStationError
         from hil.groundstation.session import RunGroundStation
         try:
-            ground_station = RunGroundStation(cfg, run_dir, mavlink_address, pace)
+            ground_station = RunGroundStation(cfg, run_dir, mavlink_address, pace, sysids=mavlink_sysids)
         except GroundStationError as exc:
             _fail(str(exc), EXIT_USAGE)
     try:

@@ -13,7 +13,7 @@ from pathlib import Path
 import click
 import serial
 
-from hil.groundstation.address import DEFAULT_MAVLINK_ADDRESS, check_mavlink_option
+from hil.groundstation.address import DEFAULT_MAVLINK_ADDRESS, check_mavlink_option, check_sysid_option
 from hil.groundstation.clock import SystemClock
 from hil.telemetry import (CALIBRATION_COLUMNS, FRAMINGS, RECORD_COLUMNS, Calibration,
                            PlausibilityChecker, Record, TelemetryDecoder)
@@ -52,7 +52,10 @@ _mavlink_options = [
                  default=None, metavar="[ADDRESS]", callback=check_mavlink_option,
                  help=f"Send the records as MAVLink to ADDRESS (pymavlink form; alone: {DEFAULT_MAVLINK_ADDRESS})."),
     click.option("--tlog", "tlog_path", type=click.Path(dir_okay=False), default=None,
-                 help="tlog of everything sent over MAVLink (default: beside the capture, .tlog)."),
+                 help="tlog of everything sent over MAVLink (default: decode, CAPTURE's name with .tlog in "
+                 "the current directory; listen, beside the raw capture)."),
+    click.option("--mavlink-sysid", "mavlink_sysid", default=None, metavar="N", callback=check_sysid_option,
+                 help="MAVLink system id of the telemetry vehicle (default 1)."),
     click.option("--ir-voffset-v", type=float, default=1.6, show_default=True,
                  help="IR pairs' neutral output assumed for the MAVLink attitude (V; eq. 4.1)."),
 ]
@@ -64,7 +67,7 @@ def _with_mavlink(fn):
     return fn
 
 
-def _open_ground_station(address, tlog_path, voffset_v, context):
+def _open_ground_station(address, tlog_path, voffset_v, context, sysids):
     """The MAVLink bridge and its feed (pymavlink is imported here), or exit 2 saying why.
     The tlog is stamped with the wall clock when each packet goes out."""
     from hil.groundstation import GroundStationError
@@ -74,10 +77,11 @@ def _open_ground_station(address, tlog_path, voffset_v, context):
     try:
         bridge = open_bridge(address, Path(tlog_path), clock=CLOCK, stamp_us=lambda: round(CLOCK.time() * 1e6),
                              calibration=cal, params=telemetry_params(cal),
-                             mission=context.mission() if context else [])
+                             mission=context.mission() if context else [],
+                             home_alt_msl_m=context.ground_alt_msl_m if context else None, sysids=sysids)
     except GroundStationError as exc:
         _fail(str(exc))
-    return bridge, TelemetryFeed(bridge)
+    return bridge, TelemetryFeed(bridge, context)
 
 
 def _capture_date(date_text, context, capture):
@@ -176,7 +180,7 @@ def telemetry():
               help="Also write a KML (gx:Track) of the telemetry track to this file.")
 @click.option("--date", "date_text", default=None, metavar="YYYY-MM-DD",
               help="UTC date of the GPS times, for the KML (default: the run's, else the file's).")
-def decode(capture, fmt, framing, lat_hemisphere, lon_hemisphere, mavlink_address, tlog_path,
+def decode(capture, fmt, framing, lat_hemisphere, lon_hemisphere, mavlink_address, tlog_path, mavlink_sysid,
            ir_voffset_v, speed, kml_path, date_text):
     """Decode CAPTURE (raw uart0 TX bytes; '-' for stdin) to CSV or JSON lines.
 
@@ -202,8 +206,9 @@ def decode(capture, fmt, framing, lat_hemisphere, lon_hemisphere, mavlink_addres
             from hil.groundstation.clock import Pacer
             from hil.groundstation.session import ReplayTime
             if tlog_path is None:
-                tlog_path = "stdin.tlog" if capture == "-" else str(Path(capture).with_suffix(".tlog"))
-            gs, feed = _open_ground_station(mavlink_address, tlog_path, ir_voffset_v, context)
+                # In the current directory: a capture's own directory (a run's) is left as it was.
+                tlog_path = "stdin.tlog" if capture == "-" else Path(capture).with_suffix(".tlog").name
+            gs, feed = _open_ground_station(mavlink_address, tlog_path, ir_voffset_v, context, mavlink_sysid)
             replay_time, pacer = ReplayTime(), Pacer(speed, CLOCK, idle=gs.service)
 
         def on_item(item, flags):
@@ -287,7 +292,7 @@ def _view_line(dec: TelemetryDecoder, item, flags) -> str:
 @_with_hemispheres
 @_with_mavlink
 def listen(port, baud, out_dir, count, framing, lat_hemisphere, lon_hemisphere, mavlink_address, tlog_path,
-           ir_voffset_v):
+           mavlink_sysid, ir_voffset_v):
     """Listen to the radio modem on PORT, writing the raw bytes and decoded CSV as they come.
 
     On a terminal a one-line view is updated per record. Ctrl-C stops cleanly (files
@@ -312,7 +317,7 @@ def listen(port, baud, out_dir, count, framing, lat_hemisphere, lon_hemisphere, 
     gs = None
     if mavlink_address is not None:
         tlog_path = tlog_path or str(raw_path.with_suffix(".tlog"))
-        gs, feed = _open_ground_station(mavlink_address, tlog_path, ir_voffset_v, None)
+        gs, feed = _open_ground_station(mavlink_address, tlog_path, ir_voffset_v, None, mavlink_sysid)
         t0 = CLOCK.monotonic()
 
     def show(item, flags):

@@ -51,3 +51,36 @@ def check_mavlink_option(ctx, param, value):
             import click
             raise click.BadParameter(str(exc)) from None
     return value
+
+
+def parse_sysids(text: str) -> tuple[int, int]:
+    """``--mavlink-sysid``: ``N`` (telemetry N, truth N + 1) or ``N,M``; MAVLink system ids
+    are 1..255 (0 is the broadcast address).
+
+    Raises
+    ------
+    ValueError
+        With a one-line message saying what was expected.
+    """
+    parts = text.split(",")
+    try:
+        ids = [int(p) for p in parts]
+    except ValueError:
+        ids = []
+    if len(ids) == 1:
+        ids.append(ids[0] + 1)
+    if len(ids) != 2 or not all(1 <= i <= 255 for i in ids) or ids[0] == ids[1]:
+        raise ValueError(f"--mavlink-sysid {text!r}: expected N or N,M, two different system ids "
+                         f"1..255 (telemetry, truth; N alone: truth N+1)")
+    return ids[0], ids[1]
+
+
+def check_sysid_option(ctx, param, value):
+    """click callback of ``--mavlink-sysid``: (telemetry, truth) or a usage error."""
+    if value is None:
+        return None
+    try:
+        return parse_sysids(value)
+    except ValueError as exc:
+        import click
+        raise click.BadParameter(str(exc)) from None

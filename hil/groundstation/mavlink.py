@@ -6,8 +6,9 @@ output is asked for.
 
 Two systems: :data:`TELEMETRY_SYSID` is what the radio-modem records say, one set of
 messages per record; :data:`TRUTH_SYSID` (``hil run`` only) is where the simulated aircraft
-really is. Each is a fixed-wing vehicle with a generic autopilot, armed and in auto mode
-while its data flows, disarmed (standby) when it stops. The endpoint answers what a ground
+really is (both ids can be set). Each is a fixed-wing vehicle in ArduPlane's AUTO mode
+(the custom-mode convention MAVProxy and QGroundControl both name), armed while its data
+flows, disarmed (standby) when it stops. The endpoint answers what a ground
 station asks on connecting: heartbeats, the parameter list (a few read-only values that
 say how the telemetry is read), the mission (the waypoint list, when known), the
 autopilot version and the home position. Nothing it receives reaches the loop: parameter
@@ -50,9 +51,14 @@ UNKNOWN_U16 = 65535          # "unknown" in GPS_RAW_INT eph/epv/vel/cog, GLOBAL_
 UNKNOWN_SATELLITES = 255
 INT16_MAX, INT32_MAX = 32767, 2**31 - 1
 
-_ACTIVE_MODE = (mav.MAV_MODE_FLAG_SAFETY_ARMED | mav.MAV_MODE_FLAG_STABILIZE_ENABLED
-                | mav.MAV_MODE_FLAG_GUIDED_ENABLED | mav.MAV_MODE_FLAG_AUTO_ENABLED)
-_STANDBY_MODE = _ACTIVE_MODE & ~mav.MAV_MODE_FLAG_SAFETY_ARMED
+# The mode as ArduPlane reports AUTO (GCS_Plane::base_mode): the custom mode says which
+# mode, the base-mode bits what it does. A generic autopilot has no mode name that both
+# MAVProxy (pymavlink's mode_string_v10) and QGroundControl (its ArduPilot plugin) show:
+# docs/ground-station.md, "Mode".
+AUTOPILOT = mav.MAV_AUTOPILOT_ARDUPILOTMEGA
+_STANDBY_MODE = (mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | mav.MAV_MODE_FLAG_STABILIZE_ENABLED
+                 | mav.MAV_MODE_FLAG_GUIDED_ENABLED | mav.MAV_MODE_FLAG_AUTO_ENABLED)
+_ACTIVE_MODE = _STANDBY_MODE | mav.MAV_MODE_FLAG_SAFETY_ARMED
 _CAPABILITIES = (mav.MAV_PROTOCOL_CAPABILITY_MISSION_FLOAT | mav.MAV_PROTOCOL_CAPABILITY_PARAM_FLOAT
                  | mav.MAV_PROTOCOL_CAPABILITY_MISSION_INT | mav.MAV_PROTOCOL_CAPABILITY_MAVLINK2)
 _REFUSED_MISSION_WRITES = ("MISSION_COUNT", "MISSION_ITEM", "MISSION_ITEM_INT", "MISSION_CLEAR_ALL",
@@ -80,6 +86,11 @@ def _clamp16(value: float) -> int:
     return max(-INT16_MAX, min(INT16_MAX, round(value))) if math.isfinite(value) else 0
 
 
+def _deg16(deg: float) -> int:
+    """A bearing as NAV_CONTROLLER_OUTPUT's int16 degrees, -180..180 (0 when unknown)."""
+    return round((deg + 180.0) % 360.0 - 180.0) if math.isfinite(deg) else 0
+
+
 def _wrap_pi(rad: float) -> float:
     return math.atan2(math.sin(rad), math.cos(rad))
 
@@ -96,14 +107,15 @@ class MavlinkLink:
         The tlog time of a packet being written (microseconds since the Unix epoch).
     """
 
-    def __init__(self, address: str, tlog_path: str | Path, stamp_us: Callable[[], int]):
+    def __init__(self, address: str, tlog_path: str | Path, stamp_us: Callable[[], int],
+                 sysid: int = TELEMETRY_SYSID):
         try:
             device, baud = parse_address(address)
         except ValueError as exc:
             raise GroundStationError(str(exc)) from None
         from pymavlink import mavutil   # 0.3-0.4 s of start-up: only here
         try:
-            self.conn = mavutil.mavlink_connection(device, baud=baud or 57600, source_system=TELEMETRY_SYSID,
+            self.conn = mavutil.mavlink_connection(device, baud=baud or 57600, source_system=sysid,
                                                    source_component=COMPID, retries=1)
         except (OSError, ValueError) as exc:
             raise GroundStationError(f"cannot open MAVLink address {address}: {exc}") from None
@@ -182,14 +194,23 @@ class MavlinkBridge:
         None: no truth vehicle.
     mission : list of MissionItem
         The telemetry vehicle's mission (empty: none known).
+    home_alt_msl_m : float or None
+        Altitude of home (m MSL): the ground under the flight, where a ground station
+        measures ``relative_alt`` from; None: the first position's altitude.
+    sysids : (int, int)
+        System ids of the telemetry and the truth vehicle.
     """
 
     def __init__(self, link: MavlinkLink, clock: Clock, calibration: IrCalibration,
                  telemetry_params: dict[str, float], mission: Sequence[MissionItem] = (),
-                 truth_params: dict[str, float] | None = None):
+                 truth_params: dict[str, float] | None = None, home_alt_msl_m: float | None = None,
+                 sysids: tuple[int, int] = (TELEMETRY_SYSID, TRUTH_SYSID)):
+        from pymavlink import mavutil
         self.link, self.clock, self.calibration = link, clock, calibration
-        self.telemetry = Vehicle(TELEMETRY_SYSID, link, dict(telemetry_params), list(mission))
-        self.truth_vehicle = Vehicle(TRUTH_SYSID, link, dict(truth_params)) if truth_params is not None else None
+        self.home_alt_msl_m = home_alt_msl_m
+        self.auto_mode = mavutil.mode_mapping_byname(mav.MAV_TYPE_FIXED_WING)["AUTO"]
+        self.telemetry = Vehicle(sysids[0], link, dict(telemetry_params), list(mission))
+        self.truth_vehicle = Vehicle(sysids[1], link, dict(truth_params)) if truth_params is not None else None
         self.vehicles = [v for v in (self.telemetry, self.truth_vehicle) if v is not None]
         self.parser = mav.MAVLink(None)
         self.parser.robust_parsing = True
@@ -234,10 +255,7 @@ class MavlinkBridge:
                                         cog, UNKNOWN_SATELLITES))
         climb_mps = self._climb_mps(rec)
         if lat is not None and lon is not None and alt_mm is not None:
-            home = v.home
-            if home is None:
-                home = MissionItem(lat / 1e7, lon / 1e7, alt_mm / 1000.0)
-                self._set_home(v, home, t_s)
+            home = v.home or self._set_home(v, lat, lon, alt_mm, t_s)
             speed = gs_mps or 0.0
             crs = math.radians(course or 0.0)
             v.send(v.mav.global_position_int_encode(
@@ -267,9 +285,11 @@ class MavlinkBridge:
         return (rec.alt_msl_m - prev.alt_msl_m) / dt_s if 1 <= dt_s <= 5 else 0.0
 
     def truth(self, t_s: float, lat_deg: float, lon_deg: float, alt_msl_m: float, vn_mps: float,
-              ve_mps: float, vd_mps: float, phi_rad: float, theta_rad: float, yaw_rad: float) -> None:
+              ve_mps: float, vd_mps: float, phi_rad: float, theta_rad: float, yaw_rad: float,
+              airspeed_mps: float = math.nan, rates_rad_s: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> None:
         """The simulated aircraft at session time ``t_s``: heartbeat, GLOBAL_POSITION_INT,
-        ATTITUDE and VFR_HUD of the truth vehicle."""
+        ATTITUDE and VFR_HUD of the truth vehicle. Velocity NED (m/s), Euler angles (rad;
+        yaw is the heading psi), true airspeed (m/s), body rates p, q, r (rad/s)."""
         v = self.truth_vehicle
         if v is None:
             return
@@ -278,34 +298,49 @@ class MavlinkBridge:
         ms = round(t_s * 1000.0) & 0xFFFFFFFF
         lat, lon = round(lat_deg * 1e7), round(lon_deg * 1e7)
         alt_mm = round(alt_msl_m * 1000.0)
-        home = v.home
-        if home is None:
-            home = MissionItem(lat / 1e7, lon / 1e7, alt_mm / 1000.0)
-            self._set_home(v, home, t_s)
+        home = v.home or self._set_home(v, lat, lon, alt_mm, t_s)
         hdg = round(math.degrees(yaw_rad) * 100.0) % 36000
         v.send(v.mav.global_position_int_encode(
             ms, lat, lon, alt_mm, alt_mm - round(home.alt_msl_m * 1000.0),
             _clamp16(100 * vn_mps), _clamp16(100 * ve_mps), _clamp16(100 * vd_mps), hdg))
-        v.send(v.mav.attitude_encode(ms, phi_rad, theta_rad, _wrap_pi(yaw_rad), 0.0, 0.0, 0.0))
-        v.send(v.mav.vfr_hud_encode(math.nan, math.hypot(vn_mps, ve_mps), round(math.degrees(yaw_rad)) % 360, 0,
+        v.send(v.mav.attitude_encode(ms, phi_rad, theta_rad, _wrap_pi(yaw_rad), *rates_rad_s))
+        v.send(v.mav.vfr_hud_encode(airspeed_mps, math.hypot(vn_mps, ve_mps), round(math.degrees(yaw_rad)) % 360, 0,
                                     alt_msl_m, -vd_mps))
 
     def mission_progress(self, seq: int) -> None:
-        """The waypoint being flown to: MISSION_CURRENT, and MISSION_ITEM_REACHED for the
-        one just passed when it changes."""
+        """The waypoint being flown to (``len(mission)``: the last one was reached):
+        MISSION_CURRENT with the mission's state, and MISSION_ITEM_REACHED for each one
+        passed since the last call."""
         v = self.telemetry
         if not v.mission:
             return
-        seq = max(0, min(int(seq), len(v.mission) - 1))
-        if v.mission_current is not None and seq > v.mission_current:
-            v.send(v.mav.mission_item_reached_encode(seq - 1))
+        n = len(v.mission)
+        seq = max(0, min(int(seq), n))
+        if v.mission_current is not None:
+            for reached in range(v.mission_current, seq):
+                v.send(v.mav.mission_item_reached_encode(reached))
         v.mission_current = seq
-        v.send(v.mav.mission_current_encode(seq, len(v.mission)))
+        state = mav.MISSION_STATE_COMPLETE if seq >= n else mav.MISSION_STATE_ACTIVE
+        # mission_mode 1: in a mode that flies the mission (AUTO)
+        v.send(v.mav.mission_current_encode(min(seq, n - 1), n, state, 1))
 
-    def statustext(self, text: str, severity: int = mav.MAV_SEVERITY_INFO, sysid: int = TELEMETRY_SYSID) -> None:
-        """A message for the ground station's log: in 50-character chunks (MAVLink 2's
-        ``id``/``chunk_seq``) when longer."""
-        v = self.truth_vehicle if sysid == TRUTH_SYSID and self.truth_vehicle else self.telemetry
+    def nav_controller(self, roll_cmd_deg: float, pitch_cmd_deg: float, nav_bearing_deg: float,
+                       target_bearing_deg: float, wp_dist_m: float, alt_error_m: float,
+                       xtrack_error_m: float) -> None:
+        """NAV_CONTROLLER_OUTPUT of the telemetry vehicle: the commanded roll and pitch
+        (deg, NaN when the firmware's are), the desired course and the bearing to the
+        waypoint flown to (deg), its distance (m), the altitude error (set point minus
+        altitude, m) and the cross-track error (m)."""
+        v = self.telemetry
+        dist = round(wp_dist_m) if math.isfinite(wp_dist_m) else 0
+        v.send(v.mav.nav_controller_output_encode(
+            roll_cmd_deg, pitch_cmd_deg, _deg16(nav_bearing_deg), _deg16(target_bearing_deg),
+            max(0, min(UNKNOWN_U16, dist)), alt_error_m, 0.0, xtrack_error_m))
+
+    def statustext(self, text: str, severity: int = mav.MAV_SEVERITY_INFO, sysid: int | None = None) -> None:
+        """A message for the ground station's log, from vehicle ``sysid`` (default: the
+        telemetry's): in 50-character chunks (MAVLink 2's ``id``/``chunk_seq``) when longer."""
+        v = self.truth_vehicle if self.truth_vehicle and sysid == self.truth_vehicle.sysid else self.telemetry
         data = text.encode("ascii", "replace")
         if len(data) <= STATUSTEXT_CHARS:
             v.send(v.mav.statustext_encode(severity, data))
@@ -360,11 +395,15 @@ class MavlinkBridge:
     def _heartbeat(self, v: Vehicle) -> None:
         v.heartbeat_wall_s = self.clock.monotonic()
         mode, state = (_ACTIVE_MODE, mav.MAV_STATE_ACTIVE) if v.flowing else (_STANDBY_MODE, mav.MAV_STATE_STANDBY)
-        v.send(v.mav.heartbeat_encode(mav.MAV_TYPE_FIXED_WING, mav.MAV_AUTOPILOT_GENERIC, mode, 0, state))
+        v.send(v.mav.heartbeat_encode(mav.MAV_TYPE_FIXED_WING, AUTOPILOT, mode, self.auto_mode, state))
 
-    def _set_home(self, v: Vehicle, home: MissionItem, t_s: float) -> None:
-        v.home = home
-        self._send_home(v, home, t_s)
+    def _set_home(self, v: Vehicle, lat: int, lon: int, alt_mm: int, t_s: float) -> MissionItem:
+        """Home under the first position (lat, lon in 1e-7 deg), on the ground when its
+        altitude is known."""
+        alt_m = self.home_alt_msl_m if self.home_alt_msl_m is not None else alt_mm / 1000.0
+        v.home = MissionItem(lat / 1e7, lon / 1e7, alt_m)
+        self._send_home(v, v.home, t_s)
+        return v.home
 
     def _send_home(self, v: Vehicle, h: MissionItem, t_s: float) -> None:
         v.send(v.mav.home_position_encode(round(h.lat_deg * 1e7), round(h.lon_deg * 1e7),
@@ -437,9 +476,9 @@ class MavlinkBridge:
             v.send(v.mav.mission_ack_encode(*src, mav.MAV_MISSION_INVALID_SEQUENCE, kind))
             return
         w = v.mission[msg.seq]
-        current = int(msg.seq == (v.mission_current or 0))
+        current = int(msg.seq == min(v.mission_current or 0, len(v.mission) - 1))
         if as_int:
-            v.send(v.mav.mission_item_int_encode(*src, msg.seq, mav.MAV_FRAME_GLOBAL_INT, mav.MAV_CMD_NAV_WAYPOINT,
+            v.send(v.mav.mission_item_int_encode(*src, msg.seq, mav.MAV_FRAME_GLOBAL, mav.MAV_CMD_NAV_WAYPOINT,
                                                  current, 1, 0.0, 0.0, 0.0, math.nan, round(w.lat_deg * 1e7),
                                                  round(w.lon_deg * 1e7), w.alt_msl_m, kind))
         else:
@@ -455,7 +494,7 @@ class MavlinkBridge:
 
     def _on_mission_set_current(self, v: Vehicle, msg, src) -> None:
         if v.mission:   # unchanged: the firmware switches waypoints itself
-            v.send(v.mav.mission_current_encode(v.mission_current or 0, len(v.mission)))
+            self.mission_progress(v.mission_current or 0)
 
     def _on_command_long(self, v: Vehicle, msg, src) -> None:
         cmd, result = msg.command, mav.MAV_RESULT_UNSUPPORTED

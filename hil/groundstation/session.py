@@ -51,17 +51,25 @@ class RunContext:
         UTC of the first fix.
     name : str or None
         The scenario's name.
+    ground_alt_msl_m : float or None
+        The ground under the flight (m MSL): the altitude of home.
+    switches : list of (t_s, index)
+        The waypoint switches: simulated time (s after the first fix) and the waypoint
+        reached.
     """
 
     waypoints_lat_lon: list[tuple[float, float]] = field(default_factory=list)
     h_d_m: float | None = None
     start_utc: datetime.datetime | None = None
     name: str | None = None
+    ground_alt_msl_m: float | None = None
+    switches: list[tuple[float, int]] = field(default_factory=list)
 
     @classmethod
     def from_run_dir(cls, run_dir: str | Path) -> "RunContext | None":
-        """Read ``summary.json`` of ``run_dir``; None when there is none (not a run directory).
-        Malformed entries are left out."""
+        """Read ``summary.json`` (and ``properties.json``, for the ground) of ``run_dir``;
+        None when there is none (not a run directory). Malformed entries are left out."""
+        from hil.report.properties import read_identity
         try:
             summary = json.loads((Path(run_dir) / "summary.json").read_text())
         except (OSError, ValueError):
@@ -84,6 +92,15 @@ class RunContext:
             ctx.start_utc = _utc(summary["start_utc_iso"])
         except (KeyError, TypeError, ValueError):
             pass
+        for w in summary.get("waypoint_switches") or []:
+            try:
+                ctx.switches.append((float(w["t_s"]), int(w["index"])))
+            except (KeyError, TypeError, ValueError):
+                continue
+        try:
+            ctx.ground_alt_msl_m = float(read_identity(Path(run_dir))["ground_alt_msl_m"])
+        except (KeyError, TypeError, ValueError):
+            pass
         return ctx
 
     @classmethod
@@ -93,7 +110,8 @@ class RunContext:
         sc = cfg.scenario
         frame = LocalFrame(sc.origin_lat_deg, sc.origin_lon_deg, 0.0)
         return cls([tuple(frame.ned_to_geodetic(n, e, 0.0)[:2]) for n, e in sc.waypoints],
-                   float(cfg.firmware.h_d_m), _utc(f"{sc.start_date}T{sc.start_utc}Z"), sc.name)
+                   float(cfg.firmware.h_d_m), _utc(f"{sc.start_date}T{sc.start_utc}Z"), sc.name,
+                   float(sc.ground_alt_msl_m))
 
     def mission(self):
         """The waypoints as mission items at the altitude set point (none without one)."""
@@ -101,6 +119,20 @@ class RunContext:
         if self.h_d_m is None:
             return []
         return [MissionItem(lat, lon, self.h_d_m) for lat, lon in self.waypoints_lat_lon]
+
+    def waypoint_flown_to(self, gps_time_s: float | None) -> int | None:
+        """The waypoint the run was flying to at a record's GPS time (s of the UTC day),
+        from the run's switches; None without a start time or a GPS time."""
+        if self.start_utc is None or gps_time_s is None:
+            return None
+        start = self.start_utc
+        t_s = (gps_time_s - (start.hour * 3600 + start.minute * 60 + start.second
+                             + start.microsecond / 1e6)) % SECONDS_PER_DAY
+        index = 0
+        for t_switch_s, reached in self.switches:
+            if t_switch_s <= t_s + 1e-6:
+                index = reached
+        return index + 1
 
     @property
     def hemispheres(self) -> tuple[str, str]:
@@ -137,17 +169,20 @@ def truth_params(cfg) -> dict[str, float]:
 
 
 def open_bridge(address: str, tlog_path: Path, *, clock: Clock, stamp_us, calibration: IrCalibration,
-                params: dict[str, float], mission=(), truth: dict[str, float] | None = None):
-    """Open the MAVLink link (imports pymavlink) and the vehicles on it.
+                params: dict[str, float], mission=(), truth: dict[str, float] | None = None,
+                home_alt_msl_m: float | None = None, sysids: tuple[int, int] | None = None):
+    """Open the MAVLink link (imports pymavlink) and the vehicles on it (system ids
+    ``sysids``, telemetry and truth; default 1 and 2).
 
     Raises
     ------
     GroundStationError
         Bad address, a port that cannot be opened, an unwritable tlog.
     """
-    from hil.groundstation.mavlink import MavlinkBridge, MavlinkLink
-    link = MavlinkLink(address, tlog_path, stamp_us)
-    return MavlinkBridge(link, clock, calibration, params, list(mission), truth)
+    from hil.groundstation.mavlink import TELEMETRY_SYSID, TRUTH_SYSID, MavlinkBridge, MavlinkLink
+    sysids = sysids or (TELEMETRY_SYSID, TRUTH_SYSID)
+    link = MavlinkLink(address, tlog_path, stamp_us, sysids[0])
+    return MavlinkBridge(link, clock, calibration, params, list(mission), truth, home_alt_msl_m, sysids)
 
 
 class ReplayTime:
@@ -174,11 +209,14 @@ class TelemetryFeed:
     """Decoded items to a :class:`~hil.groundstation.mavlink.MavlinkBridge`.
 
     Besides each record and the calibration, the ground station's message log gets the
-    bytes the decoder skipped before an item and the plausibility flags of a record.
+    bytes the decoder skipped before an item and the plausibility flags of a record. With
+    a run's ``context`` (a capture in its run directory), the waypoint flown to at each
+    record's time goes out as the mission's progress.
     """
 
-    def __init__(self, bridge):
+    def __init__(self, bridge, context: RunContext | None = None):
         self.bridge = bridge
+        self.context = context
         self.checker = PlausibilityChecker()
         self._end = 0     # stream offset just past the last item
 
@@ -194,6 +232,10 @@ class TelemetryFeed:
         if flags is None:
             flags = self.checker.check(item)
         self.bridge.record(item, t_s)
+        if self.context is not None:
+            flown_to = self.context.waypoint_flown_to(item.gps_time_s)
+            if flown_to is not None:
+                self.bridge.mission_progress(flown_to)
         if flags:
             self.bridge.statustext(f"record at byte {item.offset} implausible: {', '.join(flags)}",
                                    SEVERITY_NOTICE)
@@ -219,10 +261,12 @@ class RunGroundStation:
     pace : float or None
         Real-time factor to hold the run to (1 = real time); None: as fast as it goes.
     clock : Clock
+    sysids : (int, int) or None
+        System ids of the telemetry and the truth vehicle (default 1, 2).
     """
 
     def __init__(self, cfg, run_dir: str | Path, address: str | None = None, pace: float | None = None,
-                 clock: Clock = SystemClock()):
+                 clock: Clock = SystemClock(), sysids: tuple[int, int] | None = None):
         if pace is not None and cfg.board.kind != "emulated":
             raise GroundStationError("--pace holds an emulated (lock-step) board to the wall clock; "
                                      "a serial board already runs in real time")
@@ -239,7 +283,6 @@ class RunGroundStation:
         self.feed: Any = None
         self.decoder: Any = None
         self._tx: Any = None
-        self._prev_row: dict | None = None
         self._findings_seen = 0
         self._faults = ""
         if address is not None:
@@ -249,7 +292,7 @@ class RunGroundStation:
                 address, self.run_dir / TLOG_NAME, clock=clock,
                 stamp_us=lambda: self._start_us + round(self._t_s * 1e6), calibration=cal,
                 params=telemetry_params(cal, cfg.firmware), mission=self.context.mission(),
-                truth=truth_params(cfg))
+                truth=truth_params(cfg), home_alt_msl_m=self.context.ground_alt_msl_m, sysids=sysids)
             self.feed = TelemetryFeed(self.bridge)
             self.decoder = TelemetryDecoder("auto", *self.context.hemispheres)
         self.pacer = Pacer(pace, clock, idle=self._service) if pace is not None else None
@@ -272,7 +315,8 @@ class RunGroundStation:
             self._tx = open(self.run_dir / "uart0-tx.bin", "rb")
         for item in self.decoder.feed(self._tx.read()):
             self.feed.item(item, t_s)
-        self._send_truth(row)
+        self._send_truth(row, bench.fix_truth)
+        self._send_nav(row)
         for f in bench.findings[self._findings_seen:]:
             self.bridge.statustext(f"firmware: {f['kind']} in {f['where']} at t = {f['t_s']:g} s",
                                    SEVERITY_WARNING)
@@ -287,17 +331,31 @@ class RunGroundStation:
             self.bridge.mission_progress(row["waypoint_index"] + 1)
         self.bridge.service(t_s)
 
-    def _send_truth(self, row: dict) -> None:
+    def _send_truth(self, row: dict, fix: dict) -> None:
+        """The truth vehicle at the fix instant: the epoch row's position and attitude, the
+        bench's ``fix_truth`` (heading, airspeed, body rates, velocity) for the rest."""
         lat, lon, _ = self.frame.flat_earth_to_geodetic(row["north_m"], row["east_m"], 0.0)
-        prev, self._prev_row = self._prev_row, row
-        vn = ve = vd = 0.0
-        if prev is not None and row["t_s"] > prev["t_s"]:
-            # The epoch row has positions only: the mean velocity over the last second.
-            dt = row["t_s"] - prev["t_s"]
-            vn, ve = (row["north_m"] - prev["north_m"]) / dt, (row["east_m"] - prev["east_m"]) / dt
-            vd = -(row["alt_msl_m"] - prev["alt_msl_m"]) / dt
-        self.bridge.truth(row["t_s"], lat, lon, row["alt_msl_m"], vn, ve, vd, math.radians(row["phi_deg"]),
-                          math.radians(row["theta_deg"]), math.radians(row["course_deg"]))
+        self.bridge.truth(row["t_s"], lat, lon, row["alt_msl_m"], fix["vn_mps"], fix["ve_mps"], fix["vd_mps"],
+                          math.radians(row["phi_deg"]), math.radians(row["theta_deg"]), fix["psi_rad"],
+                          fix["airspeed_mps"], (fix["p_rad_s"], fix["q_rad_s"], fix["r_rad_s"]))
+
+    def _send_nav(self, row: dict) -> None:
+        """NAV_CONTROLLER_OUTPUT: the firmware's last commands (telemetry), the bench's
+        waypoint monitor for the rest (desired course, waypoint, cross-track to the leg)."""
+        index = row.get("waypoint_index")
+        if index is None:
+            return
+        wps = self.cfg.scenario.waypoints
+        n, e = wps[min(int(index) + 1, len(wps) - 1)]
+        dn, de = n - row["north_m"], e - row["east_m"]
+
+        def value(key: str) -> float:
+            v = row.get(key)
+            return math.nan if v is None else float(v)
+        self.bridge.nav_controller(value("roll_cmd_tlm_deg"), value("pitch_cmd_tlm_deg"),
+                                   value("course_desired_deg"), math.degrees(math.atan2(de, dn)),
+                                   math.hypot(dn, de), value("alt_desired_m") - row["alt_msl_m"],
+                                   value("cross_track_m"))
 
     def close(self, result=None) -> None:
         """End of the run: its outcome as a status text, the link and the tlog closed.

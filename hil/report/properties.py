@@ -40,7 +40,8 @@ def run_identity(cfg, scenario_file: str | None = None) -> dict:
     return {"config": str(cfg.source or ""), "scenario_file": scenario_file, "scenario": cfg.scenario.name,
             "seed": cfg.scenario.seed, "duration_s": cfg.scenario.duration_s,
             "firmware_build": firmware_build(cfg), "board": b.kind,
-            "uart0": b.uart0 or None, "io": b.io or None, "baud": b.baud}
+            "uart0": b.uart0 or None, "io": b.io or None, "baud": b.baud,
+            "ground_alt_msl_m": cfg.scenario.ground_alt_msl_m}
 
 
 def write_identity(run_dir: Path, identity: dict) -> None:

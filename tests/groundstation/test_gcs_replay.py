@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 import serial
 from click.testing import CliRunner
+from pymavlink import mavutil
 from pymavlink.dialects.v20 import common as mav
 
 import hil.telemetry_cli as telemetry_cli
@@ -28,13 +29,15 @@ def records_of(data: bytes) -> list[Record]:
     return [i for i in dec.feed(data) + dec.flush() if isinstance(i, Record)]
 
 
-def replay(tmp_path, monkeypatch, data: bytes, *args, receiver=None, speed="1", name="capture.bin"):
+def replay(tmp_path, monkeypatch, data: bytes, *args, receiver=None, speed="1", name="capture.bin", cwd=None):
     """Decode ``data`` with --mavlink to ``receiver``, paced on a simulated clock that lets
-    the receiver act as a ground station while the replay waits."""
+    the receiver act as a ground station while the replay waits; from ``cwd`` (default
+    ``tmp_path``)."""
     capture = tmp_path / name
     capture.write_bytes(data)
     clock = FakeClock(on_sleep=receiver.drain)
     monkeypatch.setattr(telemetry_cli, "CLOCK", clock)
+    monkeypatch.chdir(cwd or tmp_path)     # where the tlog goes by default
     res = CliRunner().invoke(telemetry, ["decode", str(capture), "--speed", speed, *args,
                                          "--mavlink", receiver.address])
     assert res.exit_code == 0, res.output
@@ -46,7 +49,11 @@ def test_golden_capture_as_a_vehicle(tmp_path, monkeypatch, receiver):
     _, clock, capture = replay(tmp_path, monkeypatch, GOLDEN.read_bytes(), receiver=receiver)
     recs = records_of(GOLDEN.read_bytes())
     beats = receiver.of("HEARTBEAT")
-    assert {(b.type, b.autopilot) for b in beats} == {(mav.MAV_TYPE_FIXED_WING, mav.MAV_AUTOPILOT_GENERIC)}
+    assert {(b.type, b.autopilot) for b in beats} == {(mav.MAV_TYPE_FIXED_WING, mav.MAV_AUTOPILOT_ARDUPILOTMEGA)}
+    # The name MAVProxy shows (pymavlink's mode_string_v10) is AUTO, armed or not; the
+    # custom mode is ArduPlane's AUTO, 10 (ArduPlane's Mode::Number, also QGroundControl's).
+    assert {mavutil.mode_string_v10(b) for b in beats} == {"AUTO"}
+    assert {b.custom_mode for b in beats} == {10}
     armed = [b for b in beats if b.base_mode & mav.MAV_MODE_FLAG_SAFETY_ARMED]
     assert len(armed) >= 20 and all(b.base_mode & mav.MAV_MODE_FLAG_AUTO_ENABLED for b in armed)
     assert all(b.system_status == mav.MAV_STATE_ACTIVE for b in armed)
@@ -210,18 +217,35 @@ def test_a_capture_in_a_run_directory_offers_the_run_mission(tmp_path, monkeypat
     run_dir = tmp_path / "run"
     run_dir.mkdir()
     square = [[33.5647, -101.878], [33.5683, -101.878], [33.5683, -101.8737]]
-    (run_dir / "summary.json").write_text(json.dumps({"waypoints_lat_lon": square, "h_d_m": 992,
-                                                      "start_utc_iso": "2009-08-01T18:30:00Z"}))
+    # The golden capture's GPS times are 18:30:00..18:30:19: t = 0..19 s after the start.
+    (run_dir / "summary.json").write_text(json.dumps({
+        "waypoints_lat_lon": square, "h_d_m": 992, "start_utc_iso": "2009-08-01T18:30:00Z",
+        "waypoint_switches": [{"t_s": 12.0, "index": 1}]}))
+    (run_dir / "properties.json").write_text(json.dumps({"ground_alt_msl_m": 792.0}))
     rx = Receiver(script=True)
     try:
-        replay(run_dir, monkeypatch, GOLDEN.read_bytes(), receiver=rx, name="uart0-tx.bin")
+        replay(run_dir, monkeypatch, GOLDEN.read_bytes(), receiver=rx, name="uart0-tx.bin", cwd=tmp_path)
         (count,) = rx.of("MISSION_COUNT")
         items = rx.of("MISSION_ITEM_INT")
         assert count.count == 3 and [i.seq for i in items] == [0, 1, 2]
         for item, (lat, lon) in zip(items, square):
             assert (item.x, item.y) == (round(lat * 1e7), round(lon * 1e7))
-            assert item.z == 992 and item.frame == mav.MAV_FRAME_GLOBAL_INT
+            # MAV_FRAME_GLOBAL: the _INT frames are deprecated (MAVLink common.xml), the
+            # message's type says the coordinates are integers.
+            assert item.z == 992 and item.frame == mav.MAV_FRAME_GLOBAL
             assert item.command == mav.MAV_CMD_NAV_WAYPOINT
+        # The run's progress at each record's time: to waypoint 1 until the switch at 12 s.
+        current = rx.of("MISSION_CURRENT")
+        assert [m.seq for m in current] == [1] * 12 + [2] * 8
+        assert {(m.total, m.mission_state) for m in current} == {(3, mav.MISSION_STATE_ACTIVE)}
+        assert [m.seq for m in rx.of("MISSION_ITEM_REACHED")] == [1]
+        # Home on the run's ground (properties.json), not at the first fix in the air.
+        (home,) = rx.of("HOME_POSITION")
+        assert home.altitude == 792_000
+        pos = rx.of("GLOBAL_POSITION_INT")
+        assert [p.relative_alt for p in pos] == [p.alt - 792_000 for p in pos]
+        # The tlog in the current directory: the run directory is left as it was.
+        assert (tmp_path / "uart0-tx.tlog").is_file() and not (run_dir / "uart0-tx.tlog").exists()
     finally:
         rx.close()
 

@@ -87,11 +87,28 @@ def test_truth_is_a_second_vehicle_where_states_csv_says(runs):
         assert abs(pos.lat / 1e7 - float(row["lat_deg"])) <= 0.5e-7 + 1e-9
         assert abs(pos.lon / 1e7 - float(row["lon_deg"])) <= 0.5e-7 + 1e-9
         assert abs(pos.alt / 1000 - float(row["alt_msl_m"])) <= 0.5e-3 + 1e-4
-    atts = rx.of("ATTITUDE", sysid=2)
-    for k, att in enumerate(atts):
+    atts, huds = rx.of("ATTITUDE", sysid=2), rx.of("VFR_HUD", sysid=2)
+    assert len(atts) == len(huds) == DURATION_S
+    for k, (att, hud, pos) in enumerate(zip(atts, huds, truth)):
         row = states[float(k)]
+        # states.csv is written to 1e-6 deg, 1e-7 rad/s, 1e-5 m/s; the message holds float32.
         assert att.roll == pytest.approx(math.radians(float(row["phi_deg"])), abs=1e-6)
         assert att.pitch == pytest.approx(math.radians(float(row["theta_deg"])), abs=1e-6)
+        psi = math.radians(float(row["psi_deg"]))
+        assert att.yaw == pytest.approx(math.atan2(math.sin(psi), math.cos(psi)), abs=1e-6)   # heading, not course
+        assert (att.rollspeed, att.pitchspeed, att.yawspeed) == pytest.approx(
+            (float(row["p_rad_s"]), float(row["q_rad_s"]), float(row["r_rad_s"])), abs=1e-6)
+        assert hud.airspeed == pytest.approx(float(row["airspeed_mps"]), abs=1e-4)
+        # Velocity at the fix instant, also at the first epoch: against states.csv's
+        # positions 0.1 s either side (a central difference; forward at t = 0, flown
+        # straight). Its truncation, V w^2 dt^2 / 6, is under 0.01 m/s at the 0.35 rad/s
+        # of a 45 deg turn at 28 m/s; the message holds 1 cm/s: 0.03 m/s.
+        before, after = states.get(round(k - 0.1, 4), row), states[round(k + 0.1, 4)]
+        dt_s = float(after["t_s"]) - float(before["t_s"])
+        vn = (float(after["north_m"]) - float(before["north_m"])) / dt_s
+        ve = (float(after["east_m"]) - float(before["east_m"])) / dt_s
+        assert (pos.vx / 100, pos.vy / 100) == pytest.approx((vn, ve), abs=0.03), k
+    assert math.hypot(truth[0].vx, truth[0].vy) / 100 == pytest.approx(27.88, abs=0.01)   # bench.toml's start
     beats = rx.of("HEARTBEAT", sysid=2)
     assert beats and all(b.type == mav.MAV_TYPE_FIXED_WING for b in beats)
     assert {p.param_id for p in rx.of("PARAM_VALUE", sysid=2)} >= {"SIM_SEED", "SIM_DT_S"}
@@ -145,10 +162,12 @@ def test_the_run_tlog_reads_back_as_sent(runs):
 
 
 class _Bench:
-    """What the hook reads of a Bench: its last epoch row and findings."""
+    """What the hook reads of a Bench: its last epoch row, the truth at the fix, findings."""
 
     def __init__(self):
         self.last_epoch_row, self.findings = None, []
+        self.fix_truth = {"psi_rad": 0.0, "p_rad_s": 0.0, "q_rad_s": 0.0, "r_rad_s": 0.0, "airspeed_mps": 28.0,
+                          "vn_mps": 28.0, "ve_mps": 0.0, "vd_mps": 0.0}
 
 
 def test_findings_and_faults_become_status_texts(tmp_path, receiver, clock):
@@ -170,8 +189,8 @@ def test_findings_and_faults_become_status_texts(tmp_path, receiver, clock):
     assert (mav.MAV_SEVERITY_NOTICE, "faults now: gps_dropout, ir_bias") in texts
     assert (mav.MAV_SEVERITY_NOTICE, "faults: none now") in texts
     assert texts[-1] == (mav.MAV_SEVERITY_WARNING, "run ended: interrupted")
-    second = receiver.of("GLOBAL_POSITION_INT", sysid=2)[1]
-    assert second.vx == 2800 and second.vy == 0      # 28 m in one second, northwards (cm/s)
+    first = receiver.of("GLOBAL_POSITION_INT", sysid=2)[0]
+    assert first.vx == 2800 and first.vy == 0      # the fix instant's 28 m/s northwards (cm/s)
 
 
 def test_pace_needs_the_emulated_board(tmp_path):
@@ -251,3 +270,71 @@ def test_decode_kml_in_the_run_directory_is_the_run_kml(runs, tmp_path):
     res = CliRunner().invoke(telemetry, ["decode", str(runs["dir"] / "uart0-tx.bin"), "--kml", str(out)])
     assert res.exit_code == 0, res.output
     assert out.read_bytes() == (runs["dir"] / "track.kml").read_bytes()
+
+
+def test_nav_controller_output_and_home_on_the_ground(runs):
+    """NAV_CONTROLLER_OUTPUT per epoch against epochs.csv (the firmware's commands from its
+    record, the bench's waypoint monitor for course and cross-track); home on
+    scenario.ground_alt_msl_m, so relative_alt is the height above the ground."""
+    import csv
+    rx = runs["rx"]
+    with open(runs["dir"] / "epochs.csv", newline="") as fh:
+        epochs = list(csv.DictReader(fh))
+    nav = rx.of("NAV_CONTROLLER_OUTPUT")
+    assert len(nav) == len(epochs) == DURATION_S
+    wps = config().scenario.waypoints
+    for msg, row in zip(nav, epochs):
+        assert msg.nav_roll == pytest.approx(float(row["roll_cmd_tlm_deg"]), abs=1e-5)     # float32
+        assert msg.nav_pitch == pytest.approx(float(row["pitch_cmd_tlm_deg"]), abs=1e-5)
+        assert (msg.nav_bearing - float(row["course_desired_deg"]) + 180) % 360 - 180 == pytest.approx(0, abs=0.5)
+        assert msg.xtrack_error == pytest.approx(float(row["cross_track_m"]), abs=1e-4)
+        assert msg.alt_error == pytest.approx(992 - float(row["alt_msl_m"]), abs=1e-4)
+        n, e = wps[int(row["waypoint_index"]) + 1]
+        dn, de = n - float(row["north_m"]), e - float(row["east_m"])
+        assert msg.wp_dist == round(math.hypot(dn, de))
+        assert (msg.target_bearing - math.degrees(math.atan2(de, dn)) + 180) % 360 - 180 == pytest.approx(0, abs=0.5)
+    for sysid in (1, 2):
+        (home,) = rx.of("HOME_POSITION", sysid=sysid)
+        assert home.altitude == 792_000
+        pos = rx.of("GLOBAL_POSITION_INT", sysid=sysid)
+        assert all(p.relative_alt == p.alt - 792_000 for p in pos)
+        assert pos[0].relative_alt == pytest.approx(200_000, abs=1_000)    # 992 m over the 792 m ground
+
+
+def test_the_last_switch_is_reached_and_the_mission_complete(receiver, clock, tmp_path):
+    from hil.groundstation.mavlink import MissionItem
+    from hil.groundstation.session import open_bridge
+    from hil.groundstation.attitude import IrCalibration
+    square = [MissionItem(33.56, -101.87, 992.0), MissionItem(33.57, -101.87, 992.0),
+              MissionItem(33.57, -101.86, 992.0)]
+    bridge = open_bridge(receiver.address, tmp_path / "t.tlog", clock=clock, stamp_us=lambda: 0,
+                         calibration=IrCalibration(), params={}, mission=square)
+    for seq in (1, 1, 2, 3, 3):      # 3 = len(mission): the last waypoint was reached
+        bridge.mission_progress(seq)
+    bridge.close()
+    receiver.drain()
+    assert [m.seq for m in receiver.of("MISSION_ITEM_REACHED")] == [1, 2]
+    current = receiver.of("MISSION_CURRENT")
+    assert [(m.seq, m.total, m.mission_state) for m in current] == [
+        (1, 3, mav.MISSION_STATE_ACTIVE), (1, 3, mav.MISSION_STATE_ACTIVE), (2, 3, mav.MISSION_STATE_ACTIVE),
+        (2, 3, mav.MISSION_STATE_COMPLETE), (2, 3, mav.MISSION_STATE_COMPLETE)]
+
+
+def test_system_ids_from_the_command_line(tmp_path, receiver):
+    proc = subprocess.run([sys.executable, "-m", "hil", "run", str(REPO / "bench.toml"), "--out", str(tmp_path),
+                           "--quiet", "--set", "scenario.duration_s=2", "--set", "output.plots=false",
+                           "--mavlink", receiver.address, "--mavlink-sysid", "11,21"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 1, proc.stderr
+    receiver.drain()
+    assert {m.get_srcSystem() for m in receiver.messages} == {11, 21}
+    assert len(receiver.of("GPS_RAW_INT", sysid=11)) == 2 and len(receiver.of("ATTITUDE", sysid=21)) == 2
+
+
+@pytest.mark.parametrize("value", ["0", "256", "3,3", "a", "1,2,3"])
+def test_bad_system_ids_exit_2(tmp_path, value):
+    from click.testing import CliRunner
+    from hil.cli import main
+    res = CliRunner().invoke(main, ["run", str(REPO / "bench.toml"), "--out", str(tmp_path / "r"),
+                                    "--mavlink-sysid", value])
+    assert res.exit_code == 2 and "expected N or N,M" in res.output, res.output
