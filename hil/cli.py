@@ -111,7 +111,8 @@ def _on_sigterm(signum, frame):
 @click.option("--quiet", is_flag=True, help="No progress, no summary table.")
 @click.option("--progress", "progress_mode", type=click.Choice(["auto", "bar", "lines", "none"]),
               default="auto", show_default=True,
-              help="auto: a bar on a terminal, nothing otherwise (CI); lines: 'epoch N/M' on stderr.")
+              help="auto: a bar on a terminal, else (CI, a pipe) lines; lines: 'epoch N/M' on stderr, at most "
+              "one a second and about a hundred a run; none with --quiet or --json.")
 @click.option("--mavlink", "mavlink_address", is_flag=False, flag_value=DEFAULT_MAVLINK_ADDRESS, default=None,
               metavar="[ADDRESS]", callback=check_mavlink_option,
               help=f"Send telemetry and truth as MAVLink to ADDRESS (pymavlink form; alone: "
@@ -152,8 +153,10 @@ def run(config, overrides, out, board_kind, uart0, io_port, baud, as_json, quiet
     from hil.runner import run_bench
     signal.signal(signal.SIGTERM, _on_sigterm)
     if progress_mode == "auto":
-        progress_mode = "bar" if (not quiet and not as_json and sys.stderr.isatty()
-                                  and not os.environ.get("CI")) else "none"
+        # A bar on a terminal; in a log (CI, a pipe) throttled lines, so that a long run
+        # is seen to go on (hil/report/progress.py).
+        progress_mode = ("none" if quiet or as_json else
+                         "bar" if sys.stderr.isatty() and not os.environ.get("CI") else "lines")
     from hil.rundir import RunDirError, prepare_run_dir
     run_dir = _run_dir(cfg, out)
     try:

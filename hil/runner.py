@@ -8,7 +8,6 @@ drawn.
 """
 from __future__ import annotations
 
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -93,7 +92,8 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
     run_dir : Path
         Where every output goes (created).
     progress : {"none", "bar", "lines"}
-        A progress bar on stderr, or one ``epoch N/M`` line per epoch (for logs and tools).
+        A progress bar on stderr, or ``epoch N/M`` lines, throttled (for logs and tools;
+        :mod:`hil.report.progress`).
     on_epoch : callable or None
         Called as ``on_epoch(bench, epochs_done)`` after each epoch (tests use it to
         break things mid-run).
@@ -158,15 +158,11 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
         bench.startup_seconds = startup
         if hasattr(board, "attach_world"):
             board.attach_world(bench.world)     # the design board's "truth" measurements
-        if progress == "bar":
-            bar = click.progressbar(length=bench.n_epochs, label="flying", file=sys.stderr)
-            bar.__enter__()
+        from hil.report.progress import RunProgress
+        bar = shown = RunProgress(progress, bench.n_epochs)
 
         def report(done, total):
-            if bar is not None:
-                bar.update(1)
-            elif progress == "lines":
-                print(f"epoch {done}/{total}", file=sys.stderr, flush=True)
+            shown.update(done)
             if on_epoch is not None:
                 on_epoch(bench, done)
         bench.progress = report
@@ -187,7 +183,7 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
         pending = [*(["track.kml"] if end_reports else []), *(["plots"] if cfg.output.plots else [])]
         writer.write_summary({**summary, "complete": False, "passed": False, "outputs_pending": pending})
         if bar is not None:
-            bar.__exit__(None, None, None)
+            bar.close()
             bar = None
         writer.close()
         if plotter is not None:
@@ -212,7 +208,7 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
             write_run_report(run_dir, cfg)   # report.html (docs/ci.md), with the plots
     finally:
         if bar is not None:
-            bar.__exit__(None, None, None)
+            bar.close()
         if board is not None:
             board.close(kill=error_seen)
         if writer is not None:

@@ -170,9 +170,16 @@ class CriterionText:
         return f"{self.name}: {self.value} (limit {self.relation} {self.limit})"
 
 
-def criterion_text(c: dict) -> CriterionText:
-    """Text of one ``summary["criteria"]`` entry ({name, limit, value, passed})."""
+def criterion_text(c: dict, crashed_at_s: float | None = None) -> CriterionText:
+    """Text of one ``summary["criteria"]`` entry ({name, limit, value, passed});
+    ``crashed_at_s``: the ground impact's time, for ``no_ground_impact``."""
     name = str(c.get("name"))
+    if name == "no_ground_impact":
+        # A yes/no criterion: "none" against "none", or when the impact came.
+        impact = c.get("value") or 0
+        value = "none" if not impact else (f"at {number(crashed_at_s, 1)} s" if crashed_at_s is not None
+                                           else "an impact")
+        return CriterionText(name, value, "=", "none", bool(c.get("passed")))
     known = CRITERIA.get(name)
     f = _FIGURE_BY_KEY[known.figure] if known else _guess(name)
     at_least = known.at_least if known else name.startswith("min_")
@@ -181,7 +188,71 @@ def criterion_text(c: dict) -> CriterionText:
 
 
 def criteria_texts(summary: dict) -> list[CriterionText]:
-    return [criterion_text(c) for c in summary.get("criteria") or []]
+    return [criterion_text(c, summary.get("crashed_at_s")) for c in summary.get("criteria") or []]
+
+
+def failed_names(summary: dict) -> list[str]:
+    """The names of the criteria that failed, in the order evaluated."""
+    return [str(c.get("name")) for c in summary.get("criteria") or [] if not c.get("passed")]
+
+
+def headline(summary: dict, error: str | None = None) -> str:
+    """``FAILED: min_waypoint_switches, cross_track_rms_max_m``; ``PASSED``; ``ERROR``
+    (with the run's end when it did not complete)."""
+    state = status(summary, error)
+    if state == "FAILED" and failed_names(summary):
+        return f"FAILED: {', '.join(failed_names(summary))}"
+    if state == "ERROR" and not (error or summary.get("error")) and summary:
+        return "ERROR: the run did not complete"
+    return state
+
+
+def scoring_text(summary: dict) -> str:
+    """The scoring window in words: ``t = 2-116 s, 115 of 130 epochs (from the settling
+    time to the switch onto the last waypoint at 117 s)``; empty when nothing was scored."""
+    w = summary.get("scoring_window") or {}
+    if not w.get("epochs"):
+        return ""
+    epochs = summary.get("epochs") or w["epochs"]
+    share = "" if w["epochs"] == epochs else f", {number(100.0 * w['epochs'] / epochs, 0)} %"
+    text = (f"t = {number(w['from_s'], 0)}-{number(w['to_s'], 0)} s, {w['epochs']} of {epochs} epochs{share} "
+            f"(from {number(w.get('settle_s'), 0)} s, the loop closed, ")
+    ends = w.get("ends_at_s")
+    if ends is None:
+        return text + "to the end of the run: the last waypoint was not reached)"
+    text += f"to the switch onto the last waypoint at {number(ends, 0)} s)"
+    after_s = (summary.get("sim_seconds") or 0.0) - ends
+    if after_s >= 1.0:
+        text += f"; the {number(after_s, 0)} s flown after it are not scored"
+    return text
+
+
+def fault_texts(summary: dict) -> list[str]:
+    """``ir_bias 3.00-5.00 s (pair = pitch, bias_v = 0.05)``: one per injected fault."""
+    out = []
+    for f in summary.get("faults_injected") or []:
+        start, end = f.get("start_s"), f.get("end_s")
+        when = (f"from {number(start, 2)} s to the end" if end is None else f"at {number(start, 2)} s"
+                if end == start else f"{number(start, 2)}-{number(end, 2)} s")
+        params = ", ".join(f"{k} = {v}" for k, v in f.items() if k not in ("kind", "start_s", "end_s"))
+        out.append(f"{f.get('kind', '?')} {when}" + (f" ({params})" if params else ""))
+    return out
+
+
+def pilot_texts(summary: dict) -> list[str]:
+    """The safety pilot's override windows and findings, one line each (docs/pilot-override.md)."""
+    pilot = summary.get("pilot_override")
+    if not isinstance(pilot, dict):
+        return []
+    out = []
+    for w in pilot.get("windows") or []:
+        low, high = w.get("line_low_s"), w.get("line_high_s")
+        line = ("the line never dropped" if low is None else
+                f"line low {number(low, 3)}-{'end' if high is None else number(high, 3)} s")
+        out.append(f"switch off {number(w.get('switch_off_s'), 2)}-{number(w.get('switch_on_s'), 2)} s: {line}")
+    out += [f"finding at {number(f.get('t_s'), 2)} s: {f.get('text', f.get('kind', ''))}"
+            for f in pilot.get("findings") or []]
+    return out
 
 
 def failed_criteria_message(summary: dict) -> str:
@@ -245,13 +316,17 @@ def summary_text(summary: dict, run_dir: Path | str, error: str | None = None) -
     run_dir = Path(run_dir)
     if "epochs" not in s:
         return f"FAILED before the first epoch: {error or s.get('error')}  outputs: {run_dir}"
-    lines = [f"scenario {s.get('scenario')}: {status(s, error)}"]
+    lines = [f"scenario {s.get('scenario')}: {headline(s, error)}"]
     notes = {"waypoint switches": "t = " + switch_times(s) if switch_times(s) else ""}
     findings = s.get("firmware_findings") or []
     if findings:
         first = findings[0]
         notes["firmware findings"] = (f"first at t = {number(first['t_s'], 0)} s: "
                                       f"{first['kind']} in {first['where']}")
+        ends = (s.get("scoring_window") or {}).get("ends_at_s")
+        if ends is not None and first["t_s"] >= ends:
+            # The listing's waypoints are used up at the last switch (README, "First run").
+            notes["firmware findings"] += " (after the last waypoint: the firmware has none left)"
     rows = figure_rows(s) + timing_rows(s)
     values = value_column([text for _, text in rows])
     lines += align([("  " + label, value, notes.get(label, "")) for (label, _), value in zip(rows, values)])
@@ -260,7 +335,14 @@ def summary_text(summary: dict, run_dir: Path | str, error: str | None = None) -
         lines.append("criteria:")
         lines += align([(f"  [{t.mark}]", t.name, v, t.relation, lim) for t, v, lim in
                         zip(texts, value_column([t.value for t in texts]), value_column([t.limit for t in texts]))])
-    lines.append(f"{status(s, error)}  outputs: {run_dir}")
+    scored = scoring_text(s)
+    if scored:
+        lines.append(f"scored: {scored}")
+    for title, items in (("faults injected", fault_texts(s)), ("pilot override", pilot_texts(s))):
+        if items:
+            lines.append(f"{title}:")
+            lines += [f"  {t}" for t in items]
+    lines.append(f"{headline(s, error)}  outputs: {run_dir}")
     for name in ("report.html", "ground_track.png", "fig7_4.png"):
         if (run_dir / name).is_file():
             lines.append(f"  {'report' if name.endswith('.html') else 'plot'}: {run_dir / name}")

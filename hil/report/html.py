@@ -15,14 +15,19 @@ import os
 from html import escape
 from pathlib import Path
 
-from hil.report.format import criteria_texts, figure_rows, number, status, timing_rows
-from hil.report.properties import read_identity, run_properties, run_identity, write_identity
+from hil.report.format import (criteria_texts, fault_texts, figure_rows, headline, number, scoring_text, status,
+                               timing_rows)
+from hil.report.properties import change_texts, read_identity, run_properties, run_identity, write_identity
 
 REPORT_HTML = "report.html"
 #: Figures shown under Timing rather than Summary.
 _TIMING_LABELS = ("simulated time", "wall-clock time", "real-time factor", "board start-up")
 #: Properties that say what was flown (the figures are in Summary).
-_IDENTITY_KEYS = ("scenario", "scenario_file", "config", "seed", "firmware_build", "board", "uart0_tx_sha256")
+_IDENTITY_KEYS = ("scenario", "scenario_file", "config", "seed", "firmware_build", "board", "uart0_tx_sha256",
+                  "start_utc", "wind_ned_mps", "gps_pos_noise_m", "ir_noise_v")
+#: Files up to this size are carried in the page itself (data: links), so that its
+#: Files section still opens them when report.html is kept or sent on its own.
+EMBED_MAX_BYTES = 64 * 1024
 #: The plots embedded, in order, with their captions.
 PLOTS = (("ground_track.png", "Ground track: the path, its waypoints, the track flown and the waypoint switches"),
          ("fig7_4.png", "Course, altitude, bank, pitch and cross-track error against time (as thesis fig. 7.4)"))
@@ -90,16 +95,35 @@ def _size(n: int) -> str:
     return f"{size:.1f} GiB"  # pragma: no cover - unreachable
 
 
+def _file_link(path: Path) -> str:
+    """A Files entry: a data: link (with the name to save it as) for a small file, a
+    link relative to the page for the others."""
+    size = path.stat().st_size
+    if size <= EMBED_MAX_BYTES:
+        try:
+            href = "data:application/octet-stream;base64," + base64.b64encode(path.read_bytes()).decode("ascii")
+        except OSError:
+            href = path.name
+        where = "in this page"
+    else:
+        href, where = path.name, "beside it"
+    return (f'<li><a href="{escape(href)}" download="{escape(path.name)}">{escape(path.name)}</a> '
+            f'<span class="muted">{_size(size)}, {where}</span></li>')
+
+
 def render_report(run_dir: Path | str) -> str:
     """The page for a run directory, as text (see the module docstring)."""
     run_dir = Path(run_dir)
     s = _read_summary(run_dir)
     ident = read_identity(run_dir)
     state = status(s) if s else "ERROR"
-    title = f"HIL run {s.get('scenario') or ident.get('scenario') or run_dir.name}: {state}"
+    title = f"HIL run {s.get('scenario') or ident.get('scenario') or run_dir.name}: {headline(s) if s else state}"
     parts = [f"<h1>{escape(title)}</h1>",
              f'<p><span class="status {state}">{state}</span> '
              f'<span class="muted">{escape(str(run_dir))}</span></p>']
+    scored = scoring_text(s)
+    if scored:
+        parts.append(f"<p>Scored: {escape(scored)}.</p>")
     if s.get("error") or not s:
         parts.append(_section("error", "Board or link failure",
                               f"<pre>{escape(str(s.get('error') or 'no summary.json in this directory'))}</pre>"))
@@ -121,6 +145,13 @@ def render_report(run_dir: Path | str) -> str:
     parts.append(_section("summary", "Summary", _table(("figure", "value"), flight, num_cols=(1,))
                           if flight else _empty("no epoch was flown")))
     parts.append(_section("run", "Run", _table(("property", "value"), identity)))
+    changes = change_texts(ident)
+    parts.append(_section("changes", "Configuration changes", (
+        f"<p>What this run changed from {escape(str(ident.get('config') or 'its file'))} "
+        "(--set, --board, ...):</p><ul>" + "".join(f"<li><code>{escape(c)}</code></li>" for c in changes) + "</ul>")
+        if changes else _empty("none: the run is its configuration file as written"
+                               if ident.get("config_changes") is not None else
+                               "not known (the configuration file could not be read again)")))
     parts.append(_section("timing", "Timing", _table(("", "value"), timing, num_cols=(1,))
                           if timing else _empty("no timing")))
     switches = s.get("waypoint_switches") or []
@@ -142,25 +173,22 @@ def render_report(run_dir: Path | str) -> str:
         rows = []
         for w in pilot.get("windows") or []:
             bias = w.get("dac_bias_max_v") or {}
+            low, high = w.get("line_low_s"), w.get("line_high_s")
             rows.append((f"{number(w.get('switch_off_s'), 2)} s", f"{number(w.get('switch_on_s'), 2)} s",
-                         "never" if w.get("line_low_s") is None else f"{number(w.get('line_low_s'), 3)} s",
+                         "never" if low is None else f"{number(low, 3)} s",
+                         "" if low is None else "end of run" if high is None else f"{number(high, 3)} s",
                          f"{number(bias.get('bank'), 3)} / {number(bias.get('pitch'), 3)} V",
                          w.get("telemetry_records", ""),
                          "; ".join(f.get("text", "") for f in w.get("findings") or []) or "none"))
         parts.append(_section("pilot", "Remote pilot override", _table(
-            ("switch off", "switch on", "line low", "bias bank / pitch", "records", "findings"), rows,
-            num_cols=(0, 1, 2, 4)) if rows else _empty(f"no override window; the line dropped "
+            ("switch off", "switch on", "line low", "line high", "bias bank / pitch", "records", "findings"), rows,
+            num_cols=(0, 1, 2, 3, 5)) if rows else _empty(f"no override window; the line dropped "
                                                        f"{len(pilot.get('line_drops') or [])} times")))
 
-    faults = s.get("faults_injected") or []
-    fault_rows = []
-    for f in faults:
-        params = ", ".join(f"{k} = {v}" for k, v in f.items() if k not in ("kind", "start_s", "end_s"))
-        end = f.get("end_s")
-        fault_rows.append((f.get("kind", ""), f"{number(f.get('start_s'), 2)} s",
-                           "end of run" if end is None else f"{number(end, 2)} s", params))
-    parts.append(_section("faults", "Faults injected", _table(("fault", "from", "to", "parameters"), fault_rows,
-                                                              num_cols=(1, 2)) if faults else _empty("none")))
+    faults = fault_texts(s)
+    parts.append(_section("faults", "Faults injected (shaded in the plots)",
+                          "<ul>" + "".join(f"<li>{escape(t)}</li>" for t in faults) + "</ul>"
+                          if faults else _empty("none")))
 
     figures = []
     for name, caption in PLOTS:
@@ -174,10 +202,11 @@ def render_report(run_dir: Path | str) -> str:
 
     files = sorted(p for p in run_dir.iterdir() if p.is_file() and not p.name.endswith(".tmp")) \
         if run_dir.is_dir() else []
-    links = "\n".join(f'<li><a href="{escape(p.name)}">{escape(p.name)}</a> '
-                      f'<span class="muted">{_size(p.stat().st_size)}</span></li>'
-                      for p in files if p.name != REPORT_HTML)
-    parts.append(_section("files", "Files", f"<ul>\n{links}\n</ul>" if links else _empty("none")))
+    links = "\n".join(_file_link(p) for p in files if p.name != REPORT_HTML)
+    parts.append(_section("files", "Files", (
+        f"<p>In {escape(str(run_dir))}. Files up to {EMBED_MAX_BYTES // 1024} KiB are in this page as well "
+        "(they open when it is kept on its own); the others open beside it.</p>"
+        f"<ul>\n{links}\n</ul>") if links else _empty("none")))
 
     return ("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
             f"<title>{escape(title)}</title>\n<style>{_CSS}</style>\n</head>\n<body>\n"

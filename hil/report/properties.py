@@ -34,14 +34,41 @@ def firmware_build(cfg) -> str:
     return "emulated-" + hashlib.sha256(firmware_build_json(cfg).encode()).hexdigest()[:16]
 
 
+def config_changes(cfg) -> dict[str, dict] | None:
+    """Where the run's configuration differs from its file (``--set``, ``--board`` ...):
+    ``{"firmware.override_isr": {"file": false, "run": true}}``; None when the file
+    cannot be read again (a configuration from text, a file gone since)."""
+    import msgspec
+
+    from hil.config import SECTIONS, ConfigError, load_config
+    try:
+        base = load_config(cfg.source) if cfg.source and Path(cfg.source).is_file() else None
+    except ConfigError:
+        base = None
+    if base is None:
+        return None
+    out = {}
+    for section in SECTIONS:
+        ran, filed = (msgspec.to_builtins(getattr(c, section)) for c in (cfg, base))
+        for name in ran:
+            if ran[name] != filed.get(name):
+                out[f"{section}.{name}"] = {"file": filed.get(name), "run": ran[name]}
+    return out
+
+
 def run_identity(cfg, scenario_file: str | None = None) -> dict:
-    """The identifying settings of a run, as ``properties.json`` holds them."""
-    b = cfg.board
-    return {"config": str(cfg.source or ""), "scenario_file": scenario_file, "scenario": cfg.scenario.name,
-            "seed": cfg.scenario.seed, "duration_s": cfg.scenario.duration_s,
+    """The identifying settings of a run, as ``properties.json`` holds them: what was
+    flown, the conditions it was flown in (start, wind, noise) and the differences from
+    the configuration file."""
+    b, sc = cfg.board, cfg.scenario
+    return {"config": str(cfg.source or ""), "scenario_file": scenario_file, "scenario": sc.name,
+            "seed": sc.seed, "duration_s": sc.duration_s,
             "firmware_build": firmware_build(cfg), "board": b.kind,
             "uart0": b.uart0 or None, "io": b.io or None, "baud": b.baud,
-            "ground_alt_msl_m": cfg.scenario.ground_alt_msl_m}
+            "start_utc": f"{sc.start_date}T{sc.start_utc}Z", "ground_alt_msl_m": sc.ground_alt_msl_m,
+            "wind_ned_mps": [cfg.wind.north_mps, cfg.wind.east_mps, cfg.wind.down_mps],
+            "gps_pos_noise_m": cfg.gps.pos_noise_m, "ir_noise_v": cfg.ir.noise_v,
+            "config_changes": config_changes(cfg)}
 
 
 def write_identity(run_dir: Path, identity: dict) -> None:
@@ -67,6 +94,13 @@ def _finding_kinds(findings: list) -> str:
     return "; ".join(f"{kind} x{n}" for kind, n in counts.items())
 
 
+def change_texts(identity: dict) -> list[str]:
+    """``firmware.override_isr = true (file: false)``: one per difference from the file."""
+    import json
+    return [f"{key} = {json.dumps(c.get('run'))} (file: {json.dumps(c.get('file'))})"
+            for key, c in (identity.get("config_changes") or {}).items()]
+
+
 def run_properties(identity: dict, summary: dict, run_dir: Path | str | None = None) -> list[tuple[str, str]]:
     """(name, value) pairs for a JUnit report: what was flown and its key figures.
 
@@ -81,6 +115,11 @@ def run_properties(identity: dict, summary: dict, run_dir: Path | str | None = N
         ("firmware_build", identity.get("firmware_build")),
         ("board", identity.get("board")),
         ("uart0_tx_sha256", summary.get("uart0_tx_sha256")),
+        ("start_utc", identity.get("start_utc")),
+        ("wind_ned_mps", " ".join(f"{v:g}" for v in identity.get("wind_ned_mps") or []) or None),
+        ("gps_pos_noise_m", identity.get("gps_pos_noise_m")),
+        ("ir_noise_v", identity.get("ir_noise_v")),
+        ("config_changes", "; ".join(change_texts(identity))),
     ]
     if "epochs" in summary:   # figures only of a run that flew
         props += [

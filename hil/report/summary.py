@@ -69,6 +69,12 @@ class PatternStats:
         self._path_rms, self._path_max = _Rms(), _MaxAbs()
         self._alt_rms = _Rms()
         self._dac_vs_tlm = _MaxAbs()
+        # The scoring window: the first and last epoch taken, how many, and the switch
+        # that closed it (None: still open, the run ended first).
+        self.first_t_s: float | None = None
+        self.last_t_s: float | None = None
+        self.scored_epochs = 0
+        self.closed_at_s: float | None = None
 
     def add(self, row, switches: list) -> None:
         """Take one epochs.csv row (:class:`hil.report.writer.EpochRow`), given the
@@ -78,12 +84,25 @@ class PatternStats:
             return
         n = self.n_legs
         if n > 0 and len(switches) >= n and row.t_s >= switches[n - 1]["t_s"]:
+            self.closed_at_s = switches[n - 1]["t_s"]
             return
+        if self.first_t_s is None:
+            self.first_t_s = row.t_s
+        self.last_t_s = row.t_s
+        self.scored_epochs += 1
         self._path_rms.add(row.path_distance_m)
         self._path_max.add(row.path_distance_m)
         self._alt_rms.add(row.alt_msl_m - row.alt_desired_m)
         self._dac_vs_tlm.add(row.dac_minus_tlm_pitch_deg)
         self._dac_vs_tlm.add(row.dac_minus_tlm_roll_deg)
+
+    def window(self) -> dict:
+        """``scoring_window`` of summary.json: the epochs the figures of merit are taken
+        over (``from_s``, ``to_s``: first and last scored fix, s; ``epochs``), from
+        ``settle_s`` to ``ends_at_s``, the switch onto the last waypoint (None: the run
+        ended before it)."""
+        return {"from_s": self.first_t_s, "to_s": self.last_t_s, "epochs": self.scored_epochs,
+                "settle_s": SETTLE_S, "ends_at_s": self.closed_at_s}
 
     def figures(self) -> dict:
         """``cross_track_rms_m``, ``cross_track_max_m``, ``altitude_rms_m``,
@@ -211,6 +230,7 @@ def build_summary(result: FlightResult, limits) -> dict:
         "waypoints_lat_lon": result.waypoints_lat_lon,
         "h_d_m": result.h_d_m,
         "waypoint_switches": list(result.waypoint_switches),
+        "scoring_window": result.stats.window(),
         **figures,
         "crashed_at_s": None if result.crashed_at_s is None else round(result.crashed_at_s, 3),
         "envelope_exceedances": list(result.envelope_exceedances),

@@ -79,7 +79,8 @@ def _start_and_wait_for_epoch(tmp_path, n):
                              "--set", "output.plots=false", "--set", "criteria.min_waypoint_switches=false"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     for line in proc.stderr:
-        if line.startswith(f"epoch {n}/"):
+        # Lines are throttled (hil/report/progress.py): the first at or past epoch n.
+        if line.startswith("epoch ") and int(line.split()[1].split("/")[0]) >= n:
             return proc
     raise AssertionError(f"hil run ended before epoch {n}: {proc.wait()}")
 

@@ -63,7 +63,8 @@ def test_summary_text_no_raw_floats_and_aligned(tmp_path):
     assert not re.search(r"\d\.\d{4,}", text), text          # no float printed in full
     assert "10.846" not in text and "e-14" not in text
     lines = text.splitlines()
-    assert lines[0] == "scenario thesis-hil-square: FAILED"
+    # The headline names what failed, in the order evaluated.
+    assert lines[0] == "scenario thesis-hil-square: FAILED: min_waypoint_switches, altitude_rms_max_m"
     figure_lines = [line for line in lines if line.startswith("  ") and not line.startswith("  [")]
     # Every number ends in the same column, whatever its unit or width.
     ends = {m.end() for line in figure_lines for m in [re.search(r"(?<=\s)(\d+(\.\d+)?|n/a)(?=[x ]|$)", line)]}
@@ -73,7 +74,7 @@ def test_summary_text_no_raw_floats_and_aligned(tmp_path):
     assert any(line.split()[:3] == ["firmware", "findings", "26"] for line in figure_lines)  # 3 + 23
     crit = [line for line in lines if line.startswith("  [")]
     assert len(crit) == 4 and len({line.index("<=") if "<=" in line else line.index(">=") for line in crit}) == 1
-    assert lines[-1] == f"FAILED  outputs: {tmp_path}"
+    assert lines[-1] == f"FAILED: min_waypoint_switches, altitude_rms_max_m  outputs: {tmp_path}"
 
 
 def test_summary_text_lists_report_and_plots_that_exist(tmp_path):
@@ -91,3 +92,52 @@ def test_summary_text_lists_report_and_plots_that_exist(tmp_path):
 ])
 def test_status(summary, error, state):
     assert fmt.status(summary, error) == state
+
+
+def test_no_ground_impact_reads_as_none_or_when():
+    ok = fmt.criterion_text({"name": "no_ground_impact", "limit": 0, "value": 0, "passed": True})
+    hit = fmt.criterion_text({"name": "no_ground_impact", "limit": 0, "value": 1, "passed": False}, 57.34)
+    assert (ok.value, ok.relation, ok.limit) == ("none", "=", "none")
+    assert hit.message() == "no_ground_impact: at 57.3 s (limit = none)"
+
+
+@pytest.mark.parametrize("window, sim_s, text", [
+    # bench.toml's run: settled at 2 s, the switch onto the last waypoint at 117 s.
+    ({"from_s": 2.0, "to_s": 116.0, "epochs": 115, "settle_s": 2.0, "ends_at_s": 117.0}, 130.0,
+     "t = 2-116 s, 115 of 130 epochs, 88 % (from 2 s, the loop closed, to the switch onto the last waypoint "
+     "at 117 s); the 13 s flown after it are not scored"),
+    # The same pattern flown for an hour: 3 % of it is scored (115 / 3600).
+    ({"from_s": 2.0, "to_s": 116.0, "epochs": 115, "settle_s": 2.0, "ends_at_s": 117.0}, 3600.0,
+     "t = 2-116 s, 115 of 3600 epochs, 3 % (from 2 s, the loop closed, to the switch onto the last waypoint "
+     "at 117 s); the 3483 s flown after it are not scored"),
+    ({"from_s": 2.0, "to_s": 19.0, "epochs": 18, "settle_s": 2.0, "ends_at_s": None}, 20.0,
+     "t = 2-19 s, 18 of 20 epochs, 90 % (from 2 s, the loop closed, to the end of the run: the last waypoint "
+     "was not reached)"),
+])
+def test_the_scoring_window_in_words(window, sim_s, text):
+    summary = {"scoring_window": window, "sim_seconds": sim_s, "epochs": round(sim_s)}
+    assert fmt.scoring_text(summary) == text
+    assert fmt.scoring_text({"scoring_window": {"epochs": 0}}) == ""
+
+
+def test_the_terminal_tells_the_faults_the_pilot_and_the_window(tmp_path):
+    summary = dict(SUMMARY, scoring_window={"from_s": 2.0, "to_s": 116.0, "epochs": 115, "settle_s": 2.0,
+                                            "ends_at_s": 117.0},
+                   faults_injected=[{"kind": "ir_bias", "start_s": 3.0, "end_s": 5.0, "pair": "pitch", "bias_v": 0.05},
+                                    {"kind": "uart_garbage", "start_s": 6.0, "end_s": 6.0, "nbytes": 17},
+                                    {"kind": "wind_step", "start_s": 40.0, "end_s": None, "north_mps": 3.0}],
+                   pilot_override={"windows": [{"switch_off_s": 30.0, "switch_on_s": 40.0, "line_low_s": 30.123,
+                                                "line_high_s": 40.125, "findings": []}],
+                                   "findings": [{"kind": "telemetry-during-override", "t_s": 30.123,
+                                                 "text": "3 telemetry records went out during 9 fixes with the "
+                                                         "line low"}]})
+    lines = fmt.summary_text(summary, tmp_path).splitlines()
+    assert lines[lines.index("faults injected:") + 1:lines.index("pilot override:")] == [
+        "  ir_bias 3.00-5.00 s (pair = pitch, bias_v = 0.05)", "  uart_garbage at 6.00 s (nbytes = 17)",
+        "  wind_step from 40.00 s to the end (north_mps = 3.0)"]
+    assert lines[lines.index("pilot override:") + 1:lines.index("pilot override:") + 3] == [
+        "  switch off 30.00-40.00 s: line low 30.123-40.125 s",
+        "  finding at 30.12 s: 3 telemetry records went out during 9 fixes with the line low"]
+    assert any(line.startswith("scored: t = 2-116 s, 115 of 130 epochs") for line in lines)
+    # The findings of the default run come after the last waypoint: said beside them.
+    assert any("first at t = 117 s" in line and "after the last waypoint" in line for line in lines)

@@ -11,7 +11,7 @@ from click.testing import CliRunner
 from hil.cli import main
 from hil.config import loads_config
 from hil.report.format import criteria_texts, figure_text
-from hil.report.html import REPORT_HTML, render_report, write_report
+from hil.report.html import EMBED_MAX_BYTES, REPORT_HTML, render_report, write_report
 from hil.runner import run_bench
 
 REPO = Path(__file__).resolve().parents[2]
@@ -79,8 +79,8 @@ def flown(tmp_path_factory):
 
 def test_every_section_is_there(flown):
     _, page = flown
-    assert list(page.sections) == ["criteria", "summary", "run", "timing", "switches", "findings", "faults",
-                                   "plots", "files"]
+    assert list(page.sections) == ["criteria", "summary", "run", "changes", "timing", "switches", "findings",
+                                   "faults", "plots", "files"]
 
 
 def test_nothing_outside_the_file(flown):
@@ -94,8 +94,13 @@ def test_nothing_outside_the_file(flown):
                 continue
             if name == "src":
                 assert value.startswith("data:image/png;base64,"), value
-            else:   # a link to a file beside the report
+            elif value.startswith("data:"):   # a small file carried in the page, byte for byte
+                data = base64.b64decode(value.split(",", 1)[1])
+                assert data == (result.run_dir / attrs["download"]).read_bytes()
+                assert len(data) <= EMBED_MAX_BYTES
+            else:   # a larger file beside the report
                 assert "/" not in value and ":" not in value and (result.run_dir / value).is_file(), value
+                assert (result.run_dir / value).stat().st_size > EMBED_MAX_BYTES
 
 
 def test_plots_embedded_byte_for_byte(flown):
@@ -123,12 +128,12 @@ def test_summary_faults_and_files(flown):
     summary = dict((r[0], r[1]) for r in page.table("summary"))
     assert summary["cross-track RMS"] == figure_text("cross_track_rms_m", result.summary)
     assert summary["GPS epochs"] == "20"
-    assert page.table("faults") == [["gps_dropout", "5.00 s", "7.00 s", "mode = no-fix"]]
+    assert "gps_dropout 5.00-7.00 s (mode = no-fix)" in page.sections["faults"]
     timing = dict((r[0], r[1]) for r in page.table("timing"))
     assert timing["simulated time"] == "20.0 s"
     run = dict((r[0], r[1]) for r in page.table("run"))
     assert run["seed"] == "1" and run["scenario"] == "thesis-hil-square"
-    linked = [attrs["href"] for tag, attrs in page.tags if tag == "a"]
+    linked = [attrs["download"] for tag, attrs in page.tags if tag == "a"]
     for name in ("summary.json", "epochs.csv", "uart0-tx.bin", "gps.nmea", "ground_track.png", "properties.json"):
         assert name in linked
     assert REPORT_HTML not in linked
@@ -171,3 +176,29 @@ def test_write_report_replaces_atomically(run_dir):
     path = write_report(run_dir)
     assert path.name == REPORT_HTML and not list(run_dir.glob("*.tmp"))
     assert "synthetic-square" in path.read_text(encoding="utf-8")
+
+
+def test_the_headline_the_window_and_the_changes_from_the_file(flown):
+    result, page = flown
+    text = (result.run_dir / REPORT_HTML).read_text(encoding="utf-8")
+    assert "<h1>HIL run thesis-hil-square: FAILED: min_waypoint_switches</h1>" in text
+    assert "Scored: t = 2-19 s, 18 of 20 epochs, 90 %" in text
+    # What the run changed from bench.toml, as properties.json holds it.
+    props = json.loads((result.run_dir / "properties.json").read_text())
+    assert props["config_changes"]["scenario.duration_s"] == {"file": 130.0, "run": 20.0}
+    assert props["config_changes"]["faults.gps_dropout"]["file"] == []
+    assert set(props["config_changes"]) == {"scenario.duration_s", "faults.gps_dropout"}
+    assert "scenario.duration_s = 20.0 (file: 130.0)" in page.sections["changes"]
+    run = dict((r[0], r[1]) for r in page.table("run"))
+    assert run["start_utc"] == "2009-08-01T18:30:00Z" and run["wind_ned_mps"] == "0 0 0"
+
+
+def test_the_pilot_table_has_the_line_high_column(tmp_path):
+    (tmp_path / "summary.json").write_text(json.dumps({
+        "scenario": "s", "complete": True, "passed": True, "epochs": 60, "pilot_override": {"windows": [
+            {"switch_off_s": 30.0, "switch_on_s": 40.0, "line_low_s": 30.123, "line_high_s": 40.125,
+             "dac_bias_max_v": {"bank": 0.0, "pitch": 0.0}, "telemetry_records": 0, "findings": []}]}}))
+    page = Page(render_report(tmp_path))
+    assert page.rows["pilot"][0] == [("", h) for h in ("switch off", "switch on", "line low", "line high",
+                                                         "bias bank / pitch", "records", "findings")]
+    assert page.table("pilot") == [["30.00 s", "40.00 s", "30.123 s", "40.125 s", "0.000 / 0.000 V", "0", "none"]]

@@ -148,7 +148,8 @@ def test_an_interrupted_run_still_writes_its_junit(tmp_path):
                              "--set", "scenario.duration_s=100000"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     for line in proc.stderr:
-        if line.startswith("epoch 2/"):
+        # Lines are throttled (hil/report/progress.py): the first at or past epoch 2.
+        if line.startswith("epoch ") and int(line.split()[1].split("/")[0]) >= 2:
             break
     proc.terminate()                  # as a CI system's timeout does
     proc.communicate(timeout=60)
