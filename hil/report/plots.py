@@ -52,11 +52,37 @@ def _unique_waypoints(waypoints: list[tuple[float, float]]) -> list[tuple[tuple[
     return list(groups.items())
 
 
+def unwrap_deg(deg: np.ndarray) -> np.ndarray:
+    """Angles (deg) made continuous across 0/360 (each step taken as the shorter way
+    round); NaNs stay where they are and do not break the unwrapping."""
+    out = np.asarray(deg, dtype=float).copy()
+    ok = np.isfinite(out)
+    out[ok] = np.unwrap(out[ok], period=360.0)
+    return out
+
+
+def _after_window(run: RunData) -> float | None:
+    """Where the scoring window ends (s; the switch onto the last waypoint), if it does."""
+    w = run.scoring_window
+    return None if w is None else w[1]
+
+
+#: A ground track or fig. 7.4 is cut to the scored pattern when the flight after the
+#: scoring window is longer than this many times the window (a one-hour run of the
+#: square would otherwise draw the pattern as a dot in its first 3 %).
+LONG_TAIL_RATIO = 1.0
+
+
 def ground_track_figure(run: RunData) -> Figure:
     """North vs east: the flown track, the waypoints (numbered) and the switch points.
 
-    Artists carry gids for checking: ``track``, ``waypoints``, ``waypoint-label``,
-    ``switches``, ``start``, ``override-track`` (the track while the safety pilot flew).
+    The flight after the scoring window (past the last waypoint switch) is drawn apart,
+    grey and dashed; when it strays far from the pattern the view keeps to the pattern
+    and the scored track, and the title says the rest is off the view.
+
+    Artists carry gids for checking: ``track``, ``track-after``, ``waypoints``,
+    ``waypoint-label``, ``switches``, ``start``, ``override-track`` (the track while the
+    safety pilot flew).
     """
     fig = Figure(figsize=(7, 7))
     FigureCanvasAgg(fig)
@@ -73,8 +99,18 @@ def ground_track_figure(run: RunData) -> Figure:
             ax.annotate(",".join(map(str, idx)), (pe, pn), xytext=(6, 6), textcoords="offset points",
                         fontsize=9, gid="waypoint-label")
     t, north, east = (run.column("states", k) for k in ("t_s", "north_m", "east_m"))
+    title = f"Ground track: {run.title}"
     if north is not None and east is not None:
-        ax.plot(east, north, color="C0", lw=1.2, label="flown", gid="track")
+        ends = _after_window(run)
+        after = (t > ends) if t is not None and ends is not None else np.zeros(north.shape, bool)
+        scored = ~after
+        if after.any():
+            # One point of overlap, so the two lines join.
+            joined = after | np.roll(after, -1)
+            ax.plot(np.where(joined, east, np.nan), np.where(joined, north, np.nan), color="0.55", ls="--", lw=1,
+                    label=f"after t = {ends:g} s (not scored)", gid="track-after")
+        ax.plot(np.where(scored, east, np.nan), np.where(scored, north, np.nan), color="C0", lw=1.2,
+                label="flown", gid="track")
         first = np.flatnonzero(np.isfinite(north) & np.isfinite(east))
         if first.size:
             ax.plot(east[first[0]], north[first[0]], "o", color="C2", label="start", gid="start")
@@ -90,15 +126,37 @@ def ground_track_figure(run: RunData) -> Figure:
             if ts:
                 ax.plot(np.interp(ts, t[ok], east[ok]), np.interp(ts, t[ok], north[ok]), "x", color="C3",
                         ms=9, mew=2, ls="none", label="waypoint switch", gid="switches")
+        view = _pattern_view(wps, north[scored], east[scored], north, east)
+        if view is not None:
+            (e_lo, e_hi), (n_lo, n_hi) = view
+            ax.set_xlim(e_lo, e_hi)
+            ax.set_ylim(n_lo, n_hi)
+            title += f"\n(the flight after t = {ends:g} s leaves the view)"
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("east (m)")
     ax.set_ylabel("north (m)")
-    ax.set_title(f"Ground track: {run.title}")
+    ax.set_title(title, fontsize=11)
     ax.grid(True, alpha=0.3)
     if ax.get_legend_handles_labels()[0]:
         ax.legend(loc="best", fontsize=8)
-    _fixed_margins(fig, left_in=0.84, bottom_in=0.585)
+    _fixed_margins(fig, left_in=0.84, bottom_in=0.585, top_in=0.6)
     return fig
+
+
+def _pattern_view(wps, north_in, east_in, north, east):
+    """Axis limits ((east), (north)) around the waypoints and the scored track, 20 %
+    beyond them, when the whole track would need more than twice that span; else None
+    (everything is shown)."""
+    n_all = np.concatenate([np.asarray([p[0] for p in wps], float), north_in[np.isfinite(north_in)]])
+    e_all = np.concatenate([np.asarray([p[1] for p in wps], float), east_in[np.isfinite(east_in)]])
+    if not n_all.size:
+        return None
+    span = max(np.ptp(n_all), np.ptp(e_all), 1.0)
+    pad = 0.2 * span
+    lim = ((e_all.min() - pad, e_all.max() + pad), (n_all.min() - pad, n_all.max() + pad))
+    ok = np.isfinite(north) & np.isfinite(east)
+    full = max(np.ptp(north[ok]), np.ptp(east[ok])) if ok.any() else 0.0
+    return lim if full > 2.0 * (span + 2 * pad) else None
 
 
 def _first(run: RunData, candidates: list[tuple[str, str]]) -> tuple[np.ndarray, np.ndarray, str] | None:
@@ -110,18 +168,115 @@ def _first(run: RunData, candidates: list[tuple[str, str]]) -> tuple[np.ndarray,
     return None
 
 
+def _course_panel(ax, run: RunData) -> None:
+    """Course flown and desired, unwrapped (no jump at 0/360; ticks every 90 deg, read
+    modulo 360). The desired course is the bench's vector field: shown only where the
+    firmware's record has finite commands (after its last waypoint they are NaN and it
+    is steering nowhere)."""
+    from matplotlib.ticker import FuncFormatter, MultipleLocator
+    actual = _first(run, [("states", "course_deg"), ("epochs", "course_deg")])
+    if actual is not None:
+        t, y, _ = actual
+        y = unwrap_deg(y)
+        ax.plot(t, y, "C0-", lw=1.2, label="actual", gid="course-actual")
+    desired = _first(run, [("epochs", "course_desired_deg")])
+    if desired is not None:
+        td, yd, _ = desired
+        yd = yd.copy()
+        label = "desired (bench's vector field)"
+        roll_cmd = run.epochs.get("roll_cmd_tlm_deg")
+        if roll_cmd is not None and len(roll_cmd) == len(yd) and np.isfinite(roll_cmd).any():
+            yd[~np.isfinite(roll_cmd)] = np.nan
+            label += ", while the firmware commands"
+        if actual is not None:
+            ok = np.isfinite(y)
+            ref = np.interp(td, t[ok], y[ok]) if ok.any() else yd
+            yd = yd + 360.0 * np.round((ref - yd) / 360.0)     # the turn the actual course is on
+        ax.step(td, yd, "C1--", where="post", lw=1, label=label, gid="course-desired")
+    ax.yaxis.set_major_locator(MultipleLocator(90))
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v % 360:g}"))
+    ax.set_ylabel("course (deg)")
+
+
+def _cross_track_panel(ax, run: RunData, t_max: float) -> None:
+    """The scored distance from the planned path (>= 0, docs/bench.md) and, thin and
+    grey, the signed distance to the active leg's line (positive right of it; it jumps
+    at each switch and is not scored). Scaled to the scoring window; what lies off the
+    scale is marked at the edge with its largest value."""
+    leg = _first(run, [("epochs", "cross_track_m")])
+    path = _first(run, [("epochs", "path_distance_m")])
+    if leg is not None:
+        ax.plot(leg[0], leg[1], ".-", color="0.6", lw=0.8, ms=2.5, label="to the active leg, + right (not scored)",
+                gid="cross-track")
+    if path is not None:
+        ax.plot(path[0], path[1], "C2-", lw=1.6, label="from the path (scored)", gid="path-distance")
+    window = run.scoring_window
+    shown = [f for f in (path, leg) if f is not None]
+    if not shown:
+        return
+    # The epochs scored: from the settling time up to, not including, the closing switch.
+    t_lo, t_hi = (window[0], window[1] if window[1] is not None else np.inf) if window else (0.0, np.inf)
+    inside = [f[1][(f[0] >= t_lo) & (f[0] < t_hi) & (f[0] <= t_max) & np.isfinite(f[1])] for f in shown]
+    inside = [v for v in inside if v.size] or [f[1][np.isfinite(f[1])] for f in shown]
+    lo = min(min(float(v.min(initial=0.0)) for v in inside), 0.0)
+    hi = max(float(v.max(initial=0.0)) for v in inside)
+    pad = 0.1 * (hi - lo or 1.0)
+    lo, hi = lo - pad, hi + pad
+    ax.set_ylim(lo, hi)
+    for f, colour in ((path, "C2"), (leg, "0.45")):
+        if f is None:
+            continue
+        t, y, _ = f
+        visible = t <= t_max
+        over, under = visible & (y > hi), visible & (y < lo)
+        for mask, edge, marker in ((over, hi, "^"), (under, lo, "v")):
+            if mask.any():
+                ax.plot(t[mask], np.full(mask.sum(), edge), marker, color=colour, ms=4, clip_on=False,
+                        gid="clipped", label="off the scale" if colour == "C2" or not (path is not None) else None)
+                k = np.flatnonzero(mask)[np.argmax(np.abs(y[mask]))]
+                ax.annotate(f"{y[k]:.0f} m", (t[k], edge), xytext=(-4, -10 if edge == hi else 4),
+                            textcoords="offset points", ha="right", fontsize=7, color=colour, gid="clipped-label")
+    ax.axhline(0, color="0.6", lw=0.8)
+    ax.set_ylabel("cross-track (m)")
+
+
+def _fit_y(ax, t_max: float) -> None:
+    """The y limits of a panel from its lines' points at t <= t_max (5 % margin): a cut
+    time axis is not scaled by what it does not show."""
+    values = []
+    for artist in ax.get_lines():
+        x, y = (np.asarray(v, dtype=float) for v in artist.get_data())
+        if x.shape == y.shape and x.size > 1:
+            values.append(y[(x <= t_max) & np.isfinite(y)])
+    values = [v for v in values if v.size]
+    if values:
+        lo, hi = min(float(v.min()) for v in values), max(float(v.max()) for v in values)
+        pad = 0.05 * (hi - lo or 1.0)
+        ax.set_ylim(lo - pad, hi + pad)
+
+
 def fig7_4_figure(run: RunData) -> Figure:
     """Course, altitude, bank and pitch (commanded vs actual) and cross-track error vs time.
 
     The layout follows thesis fig. 7.4. Truth comes from ``states.csv``, desired values,
     commands and cross-track error from ``epochs.csv`` (states' applied commands first).
     Lines carry gids such as ``course-actual``, ``course-desired``, ``bank-commanded``;
-    the remote-pilot override windows are shaded (``override-window``).
+    shaded: the remote-pilot override windows (``override-window``), the injected
+    faults (``fault-window``; an event is a line, ``fault-event``) and what is outside
+    the scoring window (``unscored``). A run whose flight after the scoring window is
+    long is cut a little after the window, and the title says so.
     """
     fig = Figure(figsize=(8, 11))
     FigureCanvasAgg(fig)
     axes = fig.subplots(5, 1, sharex=True)
     switch_times = [s for _, s in run.switches]
+    t_all = [c for c in (run.column("states", "t_s"), run.column("epochs", "t_s")) if c is not None]
+    t_end = max((float(np.nanmax(c)) for c in t_all), default=0.0)
+    ends = _after_window(run)
+    t_max, title = t_end, f"HIL run: {run.title}"
+    if ends is not None and t_end - ends > LONG_TAIL_RATIO * ends:
+        t_max = ends + max(10.0, 0.1 * ends)
+        title += f"\n(t > {t_max:.0f} s not shown: the {t_end - ends:.0f} s flown after the last waypoint)"
 
     def line(ax, found, gid, label, style, step=False):
         if found is None:
@@ -132,17 +287,7 @@ def fig7_4_figure(run: RunData) -> Figure:
         else:
             ax.plot(t, y, style, lw=1.2, label=label, gid=gid)
 
-    ax = axes[0]
-    for gid, label, style, cands, step in (
-            ("course-actual", "actual", "C0-", [("states", "course_deg"), ("epochs", "course_deg")], False),
-            ("course-desired", "desired", "C1--", [("epochs", "course_desired_deg")], True)):
-        found = _first(run, cands)
-        if found is not None:
-            t, y = break_wraps(found[0], found[1])
-            line(ax, (t, y, found[2]), gid, label, style, step)
-    ax.set_ylim(0, 360)
-    ax.set_yticks([0, 90, 180, 270, 360])
-    ax.set_ylabel("course (deg)")
+    _course_panel(axes[0], run)
 
     ax = axes[1]
     line(ax, _first(run, [("states", "alt_msl_m"), ("epochs", "alt_msl_m")]), "altitude-actual", "actual", "C0-")
@@ -164,37 +309,53 @@ def fig7_4_figure(run: RunData) -> Figure:
                 ax.plot(tlm[0], tlm[1], "C3.", ms=3, label="telemetry", gid=f"{what}-telemetry")
         ax.set_ylabel(f"{what} (deg)")
 
-    ax = axes[4]
-    line(ax, _first(run, [("epochs", "cross_track_m")]), "cross-track", "to the active leg", "C0.-")
-    # The distance from the planned path does not jump at a switch (docs/bench.md).
-    path = _first(run, [("epochs", "path_distance_m")])
-    line(ax, path, "path-distance", "from the path", "C2-")
-    if path is not None and switch_times:
-        # Past the last waypoint the aircraft flies away from the path: scale the panel
-        # to the pattern itself.
-        t, y, _ = path
-        xt = _first(run, [("epochs", "cross_track_m")])
-        shown = [v[(t <= max(switch_times)) & np.isfinite(v)] for v in (y, xt[1] if xt else y)]
-        lo, hi = min(min(v.min(initial=0.0) for v in shown), 0.0), max(v.max(initial=0.0) for v in shown)
-        pad = 0.1 * (hi - lo or 1.0)
-        ax.set_ylim(lo - pad, hi + pad)
-    ax.axhline(0, color="0.6", lw=0.8)
-    ax.set_ylabel("cross-track (m)")
-    ax.set_xlabel("t (s)")
+    _cross_track_panel(axes[4], run, t_max)
+    axes[4].set_xlabel("t (s)")
 
+    window = run.scoring_window
+    faults = run.fault_windows
+    kinds = list(dict.fromkeys(k for k, _, _ in faults))
+    colours = {k: f"C{5 + i % 5}" for i, k in enumerate(kinds)}
     for ax in axes:
         if switch_times:
             # One collection per panel, not one line per switch.
             ax.vlines(switch_times, 0.0, 1.0, transform=ax.get_xaxis_transform(), colors="0.7",
                       linestyles=":", lw=0.8, gid="switch-time")
-        for i, (off, on) in enumerate(run.override_windows):
-            ax.axvspan(off, on, color="C4", alpha=0.15, lw=0, gid="override-window",
-                       label="safety pilot" if i == 0 and ax is axes[0] else None)
+        for off, on in run.override_windows:
+            ax.axvspan(off, on, color="C4", alpha=0.15, lw=0, gid="override-window")
+        for kind, start, end in faults:
+            if end is not None and end == start:
+                ax.axvline(start, color=colours[kind], lw=1.2, alpha=0.8, gid="fault-event")
+            else:
+                ax.axvspan(start, t_end if end is None else end, color=colours[kind], alpha=0.18, lw=0,
+                           gid="fault-window")
+        if window is not None:
+            spans = [(0.0, window[0])] + ([(window[1], max(t_end, window[1]))] if window[1] is not None else [])
+            for a, b in spans:
+                ax.axvspan(a, b, facecolor="none", hatch="///", edgecolor="0.85", lw=0, gid="unscored")
         ax.grid(True, alpha=0.3)
         if ax.get_legend_handles_labels()[0]:
-            ax.legend(loc="upper right", fontsize=7)
-    axes[0].set_title(f"HIL run: {run.title}")
-    _fixed_margins(fig, left_in=0.75, bottom_in=0.585, hspace=0.13)
+            ax.legend(loc="upper left" if ax is axes[4] else "lower right" if ax is axes[0] else "upper right",
+                      fontsize=7, framealpha=0.85, ncol=3 if ax is axes[4] else 1)
+    # What the shading and the dotted lines of every panel mean: one legend for all.
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+    shared = ([Line2D([], [], color="0.7", ls=":", lw=0.8, label="waypoint switch")] if switch_times else []) \
+        + ([Patch(color="C4", alpha=0.15, label="safety pilot")] if run.override_windows else []) \
+        + [Patch(color=colours[k], alpha=0.3, label=f"fault: {k}") for k in kinds] \
+        + ([Patch(facecolor="none", hatch="///", edgecolor="0.7", label="not scored")] if window is not None else [])
+    height_in = fig.get_size_inches()[1]
+    top_in = 0.45 + 0.2 * title.count("\n") + (0.25 if shared else 0.0)
+    if shared:
+        fig.legend(handles=shared, loc="lower center", ncol=min(len(shared), 5), fontsize=7, frameon=False,
+                   bbox_to_anchor=(0.5, 1.0 - top_in / height_in), borderaxespad=0.1)
+    if t_max > 0:
+        axes[-1].set_xlim(-0.02 * t_max, 1.02 * t_max if t_max == t_end else t_max)
+        if t_max < t_end:
+            for ax in axes[:4]:
+                _fit_y(ax, t_max)
+    fig.suptitle(title, fontsize=11, y=1.0 - 0.08 / height_in, va="top")
+    _fixed_margins(fig, left_in=0.75, bottom_in=0.585, top_in=top_in, hspace=0.13)
     return fig
 
 

@@ -78,6 +78,33 @@ class RunData:
         return out
 
     @property
+    def fault_windows(self) -> list[tuple[str, float, float | None]]:
+        """``summary.json`` injected faults as (kind, start_s, end_s); end None: to the
+        end of the run, end == start: an event at one instant."""
+        out = []
+        for f in self.summary.get("faults_injected") or []:
+            try:
+                end = f.get("end_s")
+                out.append((str(f["kind"]), float(f["start_s"]), None if end is None else float(end)))
+            except (TypeError, ValueError, KeyError, AttributeError):
+                continue
+        return out
+
+    @property
+    def scoring_window(self) -> tuple[float, float | None] | None:
+        """(start, end) of the scoring window in s (end None: the run ended first), from
+        ``summary.json``; None when the summary does not say."""
+        w = self.summary.get("scoring_window")
+        if not isinstance(w, dict):
+            return None
+        try:
+            start = float(w["settle_s"])
+            end = w.get("ends_at_s")
+            return start, None if end is None else float(end)
+        except (TypeError, ValueError, KeyError):
+            return None
+
+    @property
     def title(self) -> str:
         sc = self.summary.get("scenario")
         name = sc.get("name") if isinstance(sc, dict) else sc

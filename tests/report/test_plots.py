@@ -8,7 +8,7 @@ import pytest
 from synthetic_run import SQUARE, SWITCH_POINTS_NE, SWITCHES, write_run
 
 from hil.report import plots
-from hil.report.plots import PlotError, break_wraps, fig7_4_figure, ground_track_figure, load_run, plot_run
+from hil.report.plots import PlotError, fig7_4_figure, ground_track_figure, load_run, plot_run, unwrap_deg
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"   # PNG spec, section 5.2
 
@@ -121,18 +121,25 @@ def test_nothing_to_plot(tmp_path):
         plot_run(tmp_path / "missing")
 
 
-def test_break_wraps():
-    t, y = break_wraps(np.array([0.0, 1, 2, 3]), np.array([350.0, 355, 362, 10]))
-    # 362 wraps to 2; the 355 -> 2 jump gets a NaN between them
-    assert np.array_equal(y[[0, 1, 3, 4]], [350, 355, 2, 10]) and np.isnan(y[2])
-    assert np.array_equal(t[[0, 1, 3, 4]], [0, 1, 2, 3]) and np.isnan(t[2])
+def test_unwrap_deg():
+    # Each step the shorter way round: 355 -> 2 is +7, 10 -> 350 is -20; a NaN stays a NaN
+    # and the unwrapping goes on across it.
+    y = unwrap_deg(np.array([350.0, 355, 2, 10, np.nan, 350]))
+    assert np.array_equal(y[[0, 1, 2, 3, 5]], [350, 355, 362, 370, 350]) and np.isnan(y[4])
 
 
-def test_course_wrap_in_long_run(tmp_path):
-    # at t = 80 s the square's west leg (270 deg) turns north (0 deg): one break per lap
+def test_the_course_does_not_wrap_at_north(tmp_path):
+    # The synthetic square's legs last 20 s (400 m at 20 m/s): 0, 90, 180, 270 deg, then
+    # north again at 80 s and east at 100 s. Unwrapped: 360 and 450, no jump, no gap.
     d = write_run(tmp_path / "r", seconds=100)
-    (course,) = by_gid(fig7_4_figure(load_run(d)), "course-actual")
-    assert np.isnan(course.get_ydata()).sum() == 1
+    fig = fig7_4_figure(load_run(d))
+    (course,) = by_gid(fig, "course-actual")
+    t, y = course.get_xdata(), course.get_ydata()
+    assert not np.isnan(y).any() and np.abs(np.diff(y)).max() == 90
+    assert y[t == 90.0] == 360.0 and y[-1] == 450.0
+    # The ticks read as a compass, every 90 deg.
+    ax = fig.axes[0]
+    assert ax.yaxis.get_major_formatter()(450.0, 0) == "90"
 
 
 def test_a_long_run_is_read_every_kth_row_with_its_last(tmp_path):
@@ -163,3 +170,103 @@ def test_override_windows_are_shaded_and_the_pilots_track_drawn(run_dir):
     t = run.states["t_s"]
     drawn = np.isfinite(track.get_xdata())
     assert drawn.sum() == ((t >= 20.0) & (t < 30.0)).sum()          # the first window's rows, 10 Hz
+
+
+def with_summary(run_dir, **entries):
+    summary = json.loads((run_dir / "summary.json").read_text())
+    summary.update(entries)
+    (run_dir / "summary.json").write_text(json.dumps(summary))
+    return load_run(run_dir)
+
+
+def spans_x(spans):
+    return sorted((round(s.get_x(), 6), round(s.get_x() + s.get_width(), 6)) for s in spans)
+
+
+def test_fault_windows_and_events_are_shaded_on_every_panel(run_dir):
+    run = with_summary(run_dir, faults_injected=[
+        {"kind": "ir_bias", "start_s": 20.0, "end_s": 30.0, "pair": "pitch"},
+        {"kind": "uart_garbage", "start_s": 40.0, "end_s": 40.0},
+        {"kind": "wind_step", "start_s": 50.0, "end_s": None}])
+    fig = fig7_4_figure(run)
+    windows = by_gid(fig, "fault-window")
+    assert len(windows) == 5 * 2
+    assert set(spans_x(windows)) == {(20.0, 30.0), (50.0, 70.0)}     # to the end of the 70 s run
+    events = by_gid(fig, "fault-event")
+    assert len(events) == 5 and {tuple(e.get_xdata()) for e in events} == {(40.0, 40.0)}
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert labels == ["waypoint switch", "fault: ir_bias", "fault: uart_garbage", "fault: wind_step"]
+
+
+def test_the_scoring_window_and_which_cross_track_is_scored(run_dir):
+    # Scored from 2 s to the switch at 56 s (synthetic_run.py); the 14 s after it are not.
+    run = with_summary(run_dir, scoring_window={"from_s": 2.0, "to_s": 55.0, "epochs": 54, "settle_s": 2.0,
+                                                "ends_at_s": 56.0})
+    fig = fig7_4_figure(run)
+    assert set(spans_x(by_gid(fig, "unscored"))) == {(0.0, 2.0), (56.0, 70.0)}
+    assert "not scored" in [t.get_text() for t in fig.legends[0].get_texts()]
+    # synthetic_run.py has no path_distance_m: only the active leg's line, said unscored.
+    labels = [t.get_text() for t in fig.axes[4].get_legend().get_texts()]
+    assert labels == ["to the active leg, + right (not scored)"]
+
+
+def test_what_runs_off_the_cross_track_scale_is_marked(tmp_path):
+    import csv
+    d = write_run(tmp_path / "r")
+    rows = list(csv.reader(open(d / "epochs.csv")))
+    header = rows[0] + ["path_distance_m"]
+    # 1 m from the path inside the window, 500 m after it (the aircraft gone past the square)
+    body = [r + [str(1.0 if float(r[0]) < 56 else 500.0)] for r in rows[1:]]
+    with open(d / "epochs.csv", "w", newline="") as f:
+        csv.writer(f).writerows([header, *body])
+    run = with_summary(d, scoring_window={"from_s": 2.0, "to_s": 55.0, "epochs": 54, "settle_s": 2.0,
+                                          "ends_at_s": 56.0})
+    fig = fig7_4_figure(run)
+    lo, hi = fig.axes[4].get_ylim()
+    assert hi < 10.0                          # scaled to the window: 1 m and the 0.5 m of the leg
+    clipped = [c for c in by_gid(fig, "clipped") if c.get_color() == "C2"]
+    assert len(clipped) == 1 and np.array_equal(clipped[0].get_xdata(), np.arange(56.0, 71.0))
+    assert np.all(clipped[0].get_ydata() == hi)
+    assert [a.get_text() for a in by_gid(fig, "clipped-label")] == ["500 m"]
+    labels = [t.get_text() for t in fig.axes[4].get_legend().get_texts()]
+    assert labels == ["to the active leg, + right (not scored)", "from the path (scored)", "off the scale"]
+
+
+def test_the_desired_course_only_while_the_firmware_commands(tmp_path):
+    import csv
+    d = write_run(tmp_path / "r")
+    rows = list(csv.reader(open(d / "epochs.csv")))
+    col = rows[0].index("roll_cmd_tlm_deg")
+    for r in rows[1:]:
+        r[col] = "1.0" if float(r[0]) < 60 else "nan"     # NaN commands from 60 s on
+    with open(d / "epochs.csv", "w", newline="") as f:
+        csv.writer(f).writerows(rows)
+    fig = fig7_4_figure(load_run(d))
+    (desired,) = by_gid(fig, "course-desired")
+    t, y = np.asarray(desired.get_xdata(), float), np.asarray(desired.get_ydata(), float)
+    assert np.isfinite(y[t < 60]).all() and np.isnan(y[t >= 60]).all()
+    assert "while the firmware commands" in desired.get_label()
+
+
+def test_a_long_tail_after_the_window_is_cut_and_told(run_dir):
+    # Window ends at 16 s, the run goes on to 70 s: 54 s after it, more than the window.
+    run = with_summary(run_dir, scoring_window={"from_s": 2.0, "to_s": 15.0, "epochs": 14, "settle_s": 2.0,
+                                                "ends_at_s": 16.0})
+    fig = fig7_4_figure(run)
+    assert fig.axes[4].get_xlim()[1] == 26.0     # 16 s + 10 s
+    assert "t > 26 s not shown: the 54 s flown after the last waypoint" in fig._suptitle.get_text()
+    track = ground_track_figure(run)
+    (after,) = by_gid(track, "track-after")
+    (scored,) = by_gid(track, "track")
+    t = run.states["t_s"]
+    assert np.isfinite(np.asarray(after.get_xdata(), float)).sum() == (t > 16.0).sum() + 1   # joined at one point
+    assert np.isfinite(np.asarray(scored.get_xdata(), float)).sum() == (t <= 16.0).sum()
+
+
+def test_the_view_keeps_to_the_pattern_when_the_flight_strays_far():
+    square = [(0.0, 0.0), (400.0, 0.0), (400.0, 400.0), (0.0, 400.0)]
+    inside = np.array([0.0, 200.0, 400.0])
+    away_n, away_e = np.array([0.0, 200.0, 400.0, 5000.0]), np.array([0.0, 200.0, 400.0, 9000.0])
+    # 400 m of pattern, 20 % beyond it on each side.
+    assert plots._pattern_view(square, inside, inside, away_n, away_e) == ((-80.0, 480.0), (-80.0, 480.0))
+    assert plots._pattern_view(square, inside, inside, inside, inside) is None      # all of it fits
