@@ -50,7 +50,8 @@ class _LazyGroup(click.Group):
 
     def format_commands(self, ctx, formatter):
         names = self.list_commands(ctx)
-        limit = formatter.width - 6 - max(map(len, names))
+        # The whole first sentence, never cut: write_dl wraps a long one onto more lines.
+        limit = 1000
         rows = []
         for name in names:
             cmd = self.commands.get(name)
@@ -66,7 +67,8 @@ class _LazyGroup(click.Group):
             formatter.write_dl(rows)
 
 
-@click.group(cls=_LazyGroup)
+@click.group(cls=_LazyGroup, epilog="Start with 'hil run' (bench.toml against the emulated board); "
+             "'hil COMMAND --help' tells each command. README.md and docs/ tell the rest.")
 @click.version_option(package_name="uav-hil-bench")
 def main():
     """Hardware-in-the-loop bench for the MSP430F149 flight computer."""
@@ -97,10 +99,31 @@ def _on_sigterm(signum, frame):
     raise _Interrupted()
 
 
-@main.command()
+_RUN_EPILOG = """\b
+Exit status:
+  0    every criterion passed
+  1    a criterion failed (the run is complete; the summary names it)
+  2    usage or configuration error, or an unusable output directory
+  3    the board or a link failed (outputs so far are kept)
+  4    a defect of the bench (HIL_DEBUG=1 shows the traceback)
+  130  interrupted (Ctrl-C, SIGTERM; outputs so far are kept)
+
+\b
+Examples:
+  hil run                                       bench.toml, 130 s, the square
+  hil run --set scenario.duration_s=300 --set wind.east_mps=5
+  hil run --set 'faults.ir_bias=[{start_s = 30.0, end_s = 40.0, pair = "pitch", bias_v = 0.05}]'
+  hil run --json --quiet > summary.json         (the JSON also says run_dir)
+  hil run --board serial --uart0 /dev/ttyUSB0 --io /dev/ttyUSB1
+An array of tables ([[faults.ir_bias]] in the file) is one --set of a TOML array of
+inline tables, as above; docs/configuration.md lists every key."""
+
+
+@main.command(epilog=_RUN_EPILOG)
 @click.argument("config", type=click.Path(dir_okay=False), default="bench.toml")
 @click.option("--set", "overrides", multiple=True, metavar="SECTION.KEY=VALUE",
-              help="Override one configuration value (repeatable), e.g. gps.pos_noise_m=2.")
+              help="Override one configuration value (repeatable), e.g. gps.pos_noise_m=2; VALUE is TOML "
+              "(see the examples below).")
 @click.option("--out", type=click.Path(file_okay=False), help="Run directory (default: output.dir/<timestamp>).")
 @click.option("--board", "board_kind", type=click.Choice(["emulated", "serial", "model"]),
               help="Override board.kind.")
@@ -191,7 +214,8 @@ def run(config, overrides, out, board_kind, uart0, io_port, baud, as_json, quiet
         click.echo(f"hil: board or link failure: {result.error}", err=True)
         click.echo(f"hil: outputs so far are in {run_dir}", err=True)
     if as_json:
-        click.echo(json.dumps(result.summary, indent=2))
+        # Which directory it wrote, as the JUnit report says it (summary.json itself does not).
+        click.echo(json.dumps({**result.summary, "run_dir": str(run_dir)}, indent=2))
     elif not quiet and "epochs" in result.summary:
         from hil.report.format import summary_text
         click.echo(summary_text(result.summary, run_dir, result.error))
@@ -222,7 +246,9 @@ def _junit(path, summary: dict, cfg_or_identity, run_dir, error, error_case: str
 
 @main.command()
 @click.option("--airspeed", type=float, default=27.88, show_default=True, help="Airspeed (m/s).")
-@click.option("--altitude", type=float, default=992.0, show_default=True, help="Altitude (m).")
+@click.option("--altitude", type=float, default=992.0, show_default=True,
+              help="Altitude, m MSL (the bench's NED origin is at sea level). It only places the state: the air "
+              "density is the airframe's constant.")
 @click.option("--json", "as_json", is_flag=True, help="Print JSON.")
 def trim(airspeed, altitude, as_json):
     """Steady level wings-level trim of the Aerosonde."""

@@ -59,3 +59,37 @@ def test_the_console_script_asks_for_one_blas_thread_before_numpy_loads(user, ex
         env["OPENBLAS_NUM_THREADS"] = user
     out = subprocess.run([sys.executable, "-c", _BLAS_AT_START], env=env, capture_output=True, text=True, timeout=60)
     assert out.stdout.strip() == expected, out.stderr
+
+
+def test_the_command_list_gives_each_summary_whole():
+    out = CliRunner().invoke(main, ["--help"], terminal_width=80).output
+    commands = out.split("Commands:", 1)[1]
+    assert "..." not in commands            # click's mark of a shortened summary
+    text = " ".join(out.split())
+    assert "Compare two run directories fix by fix (firmware vs design, two builds, two configurations)." in text
+    assert "Fly every run of SWEEP_FILE (docs/sweeps.md) and tabulate the results." in text
+
+
+def test_run_help_lists_the_exit_codes_and_an_array_of_tables():
+    from hil.cli import EXIT_BOARD, EXIT_FAILED, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_PASSED, EXIT_USAGE
+    out = CliRunner().invoke(main, ["run", "--help"], terminal_width=120).output
+    codes = [int(line.split()[0]) for line in out.splitlines()
+             if line.strip() and line.split()[0].isdigit() and line.startswith("    ")]
+    assert codes == [EXIT_PASSED, EXIT_FAILED, EXIT_USAGE, EXIT_BOARD, EXIT_INTERNAL, EXIT_INTERRUPTED]
+    example = next(line.split("hil run ", 1)[1] for line in out.splitlines() if "faults.ir_bias=[{" in line)
+    # The example, as a shell would split it, is a valid --set of the configuration.
+    import shlex
+    from pathlib import Path
+    from hil.config import load_config
+    args = shlex.split(example)
+    assert args[0] == "--set"
+    cfg = load_config(Path(__file__).resolve().parents[1] / "bench.toml", [args[1]])
+    assert [(w.start_s, w.end_s, w.pair, w.bias_v) for w in cfg.faults.ir_bias] == [(30.0, 40.0, "pitch", 0.05)]
+
+
+def test_design_help_says_what_each_figure_is_and_trim_says_msl():
+    from hil.model.experiments import EXPERIMENTS
+    out = CliRunner().invoke(main, ["design", "--help"]).output
+    listed = [line.split()[0] for line in out.splitlines() if line.strip().startswith("fig6.")]
+    assert listed == list(EXPERIMENTS)
+    assert "m MSL" in CliRunner().invoke(main, ["trim", "--help"]).output

@@ -191,7 +191,8 @@ def test_a_run_leaves_without_the_teardown_and_with_every_byte_out(tmp_path):
               "entry()\n")
     got = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=REPO, timeout=120)
     assert got.returncode == 1, got.stderr          # 3 s: too short for the switches
-    assert json.loads(got.stdout) == json.loads((out / "summary.json").read_text())
+    # summary.json and the run directory it is in (as --json prints it)
+    assert json.loads(got.stdout) == {**json.loads((out / "summary.json").read_text()), "run_dir": str(out)}
     assert got.stderr.splitlines() == ["exit handler"]
     # Without the run (a usage error) the process ends as any other: with its teardown.
     script = script.replace("'--json'", "'--no-such-option'")

@@ -22,6 +22,24 @@ def _fail(message: str, code: int = 2):
     sys.exit(code)
 
 
+def record_line(record: dict) -> str:
+    """One finished run for a progress line: ``passed, cross-track RMS 11.54 m``,
+    ``FAILED min_waypoint_switches, ...``, ``ERROR: <the first line of its error>``;
+    figures as the terminal shows them (hil/report/format.py)."""
+    from hil.report.format import failed_names, figure_text
+    s = record.get("summary") or {}
+    code = record["exit_code"]
+    rms = f"cross-track RMS {figure_text('cross_track_rms_m', s)}"
+    if code == 0:
+        return f"passed, {rms}"
+    if code == 1:
+        return f"FAILED {', '.join(failed_names(s)) or 'a criterion'}, {rms}"
+    error = (record.get("error") or s.get("error") or "no reason recorded").splitlines()[0]
+    if record.get("lost"):
+        return f"LOST: {error}"
+    return f"{'bad config' if code == 2 else 'ERROR'}: {error}"
+
+
 def _on_sigterm(signum, frame):
     # SIGTERM stops a sweep as Ctrl-C does: finished runs kept, exit 130.
     raise KeyboardInterrupt
@@ -38,14 +56,25 @@ def _on_sigterm(signum, frame):
 @click.option("--keep", type=click.Choice(KEEP_CHOICES), default="failed", show_default=True,
               help="Which run directories to keep under OUT/runs.")
 @click.option("--progress", "progress_mode", type=click.Choice(["auto", "bar", "lines", "none"]),
-              default="auto", show_default=True, help="lines: one 'run N/M ...' line per finished run.")
+              default="auto", show_default=True,
+              help="auto: a bar on a terminal, else (CI, a pipe) lines; lines: one 'run N/M ...' line per "
+              "finished run on stderr, with its outcome; none with --json.")
 @click.option("--map-figure", default="cross_track_rms_m", show_default=True,
               help="summary figure coloured in the pass/fail map.")
+@click.option("--map-axes", metavar="KEY,KEY", default=None,
+              help="The two swept keys of the pass/fail map (default: a grid's first two; random draws: "
+              "the two that tell most of passing or failing).")
 @click.option("--no-plots", is_flag=True, help="No PNGs: neither the sweep's plots nor those of kept failed "
               "runs (hil plot RUN_DIR draws a kept run's later).")
 @click.option("--json", "as_json", is_flag=True, help="Print sweep.json on stdout.")
-def sweep(sweep_file, workers, scheduler, out, resume, keep, progress_mode, map_figure, no_plots, as_json):
-    """Fly every run of SWEEP_FILE (docs/sweeps.md) and tabulate the results."""
+def sweep(sweep_file, workers, scheduler, out, resume, keep, progress_mode, map_figure, map_axes, no_plots,
+          as_json):
+    """Fly every run of SWEEP_FILE (docs/sweeps.md) and tabulate the results.
+
+    Writes results.csv, sweep.json, tracks.jsonl and the plots into --out. Exit status:
+    0 every run passed, 1 a run failed a criterion, 2 a bad sweep file or option, 3 a run
+    errored or was lost, 130 interrupted (finished runs kept; --resume finishes).
+    """
     from hil.sweep.results import SUMMARY_FIGURES
     from hil.sweep.run import prepare, run_sweep
     from hil.sweep.spec import SweepError
@@ -57,6 +86,12 @@ def sweep(sweep_file, workers, scheduler, out, resume, keep, progress_mode, map_
         spec, runs = prepare(sweep_file)
     except SweepError as exc:
         _fail(str(exc))
+    axes = None
+    if map_axes is not None:
+        axes = tuple(k.strip() for k in map_axes.split(","))
+        if len(axes) != 2 or axes[0] == axes[1] or not set(axes) <= set(spec.keys):
+            _fail(f"--map-axes {map_axes}: expected two different swept keys of {sweep_file}, KEY,KEY: "
+                  f"{', '.join(spec.keys)}")
     if out is None:
         if resume:
             _fail("--resume needs --out DIR: the sweep directory to finish")
@@ -65,16 +100,19 @@ def sweep(sweep_file, workers, scheduler, out, resume, keep, progress_mode, map_
     out = Path(out)
     if out.exists() and not out.is_dir():
         _fail(f"--out {out}: exists and is not a directory")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        _fail(f"--out {out}: cannot create: {exc.strerror or exc}")
     if progress_mode == "auto":
-        progress_mode = "bar" if (not as_json and sys.stderr.isatty() and not os.environ.get("CI")) else "none"
+        progress_mode = ("none" if as_json else
+                         "bar" if sys.stderr.isatty() and not os.environ.get("CI") else "lines")
     try:
+        # Before --out is made: a scheduler that cannot be reached leaves nothing behind.
         executor = make_executor(scheduler, workers or os.cpu_count() or 1)
     except RuntimeError as exc:
         _fail(str(exc))
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        executor.close()
+        _fail(f"--out {out}: cannot create: {exc.strerror or exc}")
     signal.signal(signal.SIGTERM, _on_sigterm)
     bar = None
     if progress_mode == "bar":
@@ -85,13 +123,10 @@ def sweep(sweep_file, workers, scheduler, out, resume, keep, progress_mode, map_
         if bar is not None:
             bar.update(1)
         elif progress_mode == "lines":
-            s = record.get("summary") or {}
-            what = {0: "passed", 1: "FAILED", 2: "bad config", 3: "ERROR"}.get(record["exit_code"], "?")
-            click.echo(f"run {done}/{total} #{record['index']} {what} "
-                       f"cross-track rms {s.get('cross_track_rms_m')}", err=True)
+            click.echo(f"run {done}/{total} #{record['index']} {record_line(record)}", err=True)
     try:
         result = run_sweep(spec, runs, out, executor, keep=keep, resume=resume, on_record=on_record,
-                           plots=not no_plots, map_figure=map_figure)
+                           plots=not no_plots, map_figure=map_figure, map_axes=axes)
     except SweepError as exc:
         executor.close()
         _fail(str(exc))

@@ -12,6 +12,8 @@ import matplotlib
 matplotlib.use("Agg")
 from matplotlib.figure import Figure  # noqa: E402
 
+from hil.report.format import number  # noqa: E402
+
 PASS_COLOUR, FAIL_COLOUR = "tab:green", "tab:red"
 
 
@@ -33,19 +35,91 @@ def _save(fig: Figure, path: Path) -> Path:
     return path
 
 
-def pass_map(spec, rows, figure: str) -> Figure:
-    """One swept key: the figure against it, marked pass/fail. Two or more: the first two
-    numeric keys as axes, cells coloured by the figure (mean over the other keys) and
-    the pass boundary drawn where half the runs of a cell pass."""
+#: Bins of a swept key's values (equal counts) for :func:`key_scores`.
+SCORE_BINS = 5
+
+
+def key_scores(keys: list[str], rows, figure: str) -> dict[str, float]:
+    """How much each swept key tells of the outcome: the correlation ratio (eta squared,
+    the share of the outcome's variance between bins of equal counts of the key's values)
+    of failing, or where every run passed or every run failed, of the figure. It sees a
+    dependence that is not monotonic (failing at strong wind either way) as well; 0 for
+    a key that does not vary."""
+    import numpy as np
+    failed = np.array([r["passed"] != "1" for r in rows], dtype=float)
+    target = failed if 0 < failed.sum() < len(failed) else np.array([_num(r.get(figure)) for r in rows])
+    ok = np.isfinite(target)
+    scores = {}
+    for k in keys:
+        x = np.array([_num(r[k]) for r in rows])
+        good = ok & np.isfinite(x)
+        y = target[good]
+        if good.sum() < 2 * SCORE_BINS or np.ptp(x[good]) == 0 or np.ptp(y) == 0:
+            scores[k] = 0.0
+            continue
+        edges = np.quantile(x[good], np.linspace(0, 1, SCORE_BINS + 1)[1:-1])
+        bins = np.searchsorted(edges, x[good], side="right")
+        mean = y.mean()
+        between = sum((bins == b).sum() * (y[bins == b].mean() - mean) ** 2 for b in np.unique(bins))
+        scores[k] = float(between / ((y - mean) ** 2).sum())
+    return scores
+
+
+def map_axes(spec, rows, figure: str, axes: tuple[str, str] | None = None) -> list[str]:
+    """The keys of the map's axes: ``axes`` when given; else for a grid its first two
+    numeric keys, for random draws the two that tell most of the outcome (:func:`key_scores`)."""
+    keys = _numeric_keys(spec, rows)
+    if axes is not None:
+        return list(axes)
+    if spec.mode == "random" and len(keys) > 2:
+        scores = key_scores(keys, rows, figure)
+        return sorted(keys, key=lambda k: -scores[k])[:2]
+    return keys[:2]
+
+
+def robust_range(values) -> tuple[float, float] | None:
+    """(low, high) of the finite values within Tukey's fences (1.5 interquartile ranges
+    beyond the quartiles), so that a few outliers (crashed runs) do not set a colour
+    scale or a histogram's bins; None without finite values."""
+    import numpy as np
+    v = np.asarray([x for x in values if math.isfinite(x)], dtype=float)
+    if not v.size:
+        return None
+    q1, q3 = np.percentile(v, [25, 75])
+    fence_lo, fence_hi = q1 - 1.5 * (q3 - q1), q3 + 1.5 * (q3 - q1)
+    inside = v[(v >= fence_lo) & (v <= fence_hi)]
+    return float(inside.min()), float(inside.max())
+
+
+def _colour_scale(value):
+    """vmin, vmax and the colour bar's extend for a robust scale of ``value``."""
+    lim = robust_range(value)
+    if lim is None:
+        return None, None, "neither"
+    finite = [v for v in value if math.isfinite(v)]
+    below, above = min(finite) < lim[0], max(finite) > lim[1]
+    extend = "both" if below and above else "min" if below else "max" if above else "neither"
+    lo, hi = lim if lim[1] > lim[0] else (lim[0] - 0.5, lim[1] + 0.5)
+    return lo, hi, extend
+
+
+def pass_map(spec, rows, figure: str, axes: tuple[str, str] | None = None) -> Figure:
+    """One swept key: the figure against it, marked pass/fail. Two or more: two keys as
+    axes (:func:`map_axes`); a grid's cells coloured by the figure (mean over the other
+    keys) with the pass boundary drawn where half the runs of a cell pass, random draws
+    as points coloured by the figure (o passed, x failed). The colour scale leaves out
+    outliers (:func:`robust_range`; the bar's arrow shows they are there)."""
     keys = _numeric_keys(spec, rows)
     fig = Figure(figsize=(7, 5.2), layout="constrained")
     ax = fig.add_subplot()
     value = [_num(r.get(figure)) for r in rows]
     ok = [r["passed"] == "1" for r in rows]
+    vmin, vmax, extend = _colour_scale(value)
     if len(keys) >= 2:
-        kx, ky = keys[0], keys[1]
+        kx, ky = map_axes(spec, rows, figure, axes)
         xs = sorted({_num(r[kx]) for r in rows})
         ys = sorted({_num(r[ky]) for r in rows})
+        drawn = []
         if len(xs) * len(ys) <= 4 * len(rows) and spec.mode != "random":
             import numpy as np
             grid = np.full((len(ys), len(xs)), np.nan)
@@ -57,21 +131,32 @@ def pass_map(spec, rows, figure: str) -> Figure:
                 finite = [v for v, _ in vals if math.isfinite(v)]
                 grid[iy, ix] = sum(finite) / len(finite) if finite else np.nan
                 frac[iy, ix] = sum(p for _, p in vals) / len(vals)
-            mesh = ax.pcolormesh(xs, ys, grid, shading="nearest", cmap="viridis")
-            fig.colorbar(mesh, ax=ax, label=figure)
+            mesh = ax.pcolormesh(xs, ys, grid, shading="nearest", cmap="viridis", vmin=vmin, vmax=vmax)
+            fig.colorbar(mesh, ax=ax, label=figure, extend=extend)
             if len(xs) > 1 and len(ys) > 1 and np.nanmin(frac) < 0.5 < np.nanmax(frac):
                 ax.contour(xs, ys, frac, levels=[0.5], colors="white", linewidths=2)
-            for (iy, ix), vals in cells.items():
-                if not all(p for _, p in vals):
-                    ax.plot(xs[ix], ys[iy], "x", color=FAIL_COLOUR, ms=9, mew=2)
+                drawn.append("white: pass boundary")
+            failed_cells = [(xs[ix], ys[iy]) for (iy, ix), vals in cells.items() if not all(p for _, p in vals)]
+            if failed_cells:
+                ax.plot(*zip(*failed_cells), "x", color=FAIL_COLOUR, ms=9, mew=2, ls="none", gid="failed")
+                drawn.append("x: a run failed")
         else:
-            sc = ax.scatter([_num(r[kx]) for r in rows], [_num(r[ky]) for r in rows], c=value,
-                            cmap="viridis", edgecolors=[PASS_COLOUR if p else FAIL_COLOUR for p in ok],
-                            linewidths=1.5, s=45)
-            fig.colorbar(sc, ax=ax, label=figure)
+            for passed, marker in ((True, "o"), (False, "X")):
+                pts3 = [(_num(r[kx]), _num(r[ky]), v) for r, v, p in zip(rows, value, ok) if p is passed]
+                if pts3:
+                    px, py, pv = zip(*pts3)
+                    sc = ax.scatter(px, py, c=pv, cmap="viridis", vmin=vmin, vmax=vmax, marker=marker,
+                                    s=45 if passed else 70, edgecolors=PASS_COLOUR if passed else FAIL_COLOUR,
+                                    linewidths=1.2, label="passed" if passed else "failed",
+                                    gid="passed" if passed else "failed")
+            fig.colorbar(sc, ax=ax, label=figure, extend=extend)
+            ax.legend(loc="best", fontsize=8)
+            drawn.append("o passed, x failed")
         ax.set_xlabel(kx)
         ax.set_ylabel(ky)
-        ax.set_title(f"{spec.name}: {figure} (white: pass boundary, x: a run failed)")
+        if axes is None and spec.mode == "random" and len(keys) > 2:
+            drawn.append("axes: the two keys that tell most of the outcome")
+        ax.set_title(f"{spec.name}: {figure}" + (f"\n({'; '.join(drawn)})" if drawn else ""), fontsize=10)
     elif keys:
         kx = keys[0]
         x = [_num(r[kx]) for r in rows]
@@ -88,17 +173,33 @@ def pass_map(spec, rows, figure: str) -> Figure:
     return fig
 
 
+HIST_BINS = 20
+
+
 def histograms(rows) -> Figure:
-    """Cross-track and altitude RMS over the runs, passed and failed stacked."""
+    """Cross-track and altitude RMS over the runs, passed and failed stacked. The bins
+    span the values within Tukey's fences (:func:`robust_range`); runs beyond them are
+    counted in the end bins and said in the panel."""
+    import numpy as np
     fig = Figure(figsize=(9, 3.8), layout="constrained")
     for i, (name, label) in enumerate((("cross_track_rms_m", "cross-track RMS (m)"),
                                        ("altitude_rms_m", "altitude RMS (m)"))):
         ax = fig.add_subplot(1, 2, i + 1)
         groups = [[v for r in rows if r["passed"] == flag and math.isfinite(v := _num(r.get(name)))]
                   for flag in ("1", "0")]
-        if any(groups):
-            ax.hist(groups, bins=20, stacked=True, color=[PASS_COLOUR, FAIL_COLOUR], label=["passed", "failed"])
+        lim = robust_range(groups[0] + groups[1])
+        if lim is not None:
+            lo, hi = lim if lim[1] > lim[0] else (lim[0] - 0.5, lim[1] + 0.5)
+            edges = np.linspace(lo, hi, HIST_BINS + 1).tolist()
+            ax.hist([np.clip(g, lo, hi) for g in groups], bins=edges, stacked=True,
+                    color=[PASS_COLOUR, FAIL_COLOUR], label=["passed", "failed"])
             ax.legend()
+            every = groups[0] + groups[1]
+            outside = [v for v in every if v < lo or v > hi]
+            if outside:
+                # Under the axis, where no bar is: the end bins hold these runs.
+                label += (f"\n{len(outside)} runs beyond the scale, counted in the end bins "
+                          f"(all runs: {number(min(every), 2)} to {number(max(every), 2)})")
         ax.set_xlabel(label)
         ax.set_ylabel("runs")
     return fig
@@ -128,11 +229,13 @@ def tracks(out: Path, waypoints=None) -> Figure:
     return fig
 
 
-def plot_sweep(out: Path, spec, rows, map_figure: str = "cross_track_rms_m") -> list[Path]:
-    """Draw pass_map.png, histograms.png and tracks.png into ``out``."""
+def plot_sweep(out: Path, spec, rows, map_figure: str = "cross_track_rms_m",
+               axes: tuple[str, str] | None = None) -> list[Path]:
+    """Draw pass_map.png (on ``axes``, two swept keys, when given), histograms.png and
+    tracks.png into ``out``."""
     from hil.config import load_config
     cfg = load_config(spec.base, spec.fixed)
     assert cfg.scenario.waypoints is not None  # load_config fills it from [firmware]
-    return [_save(pass_map(spec, rows, map_figure), out / "pass_map.png"),
+    return [_save(pass_map(spec, rows, map_figure, axes), out / "pass_map.png"),
             _save(histograms(rows), out / "histograms.png"),
             _save(tracks(out, [tuple(w) for w in cfg.scenario.waypoints]), out / "tracks.png")]

@@ -15,7 +15,7 @@ SUMMARY_FIGURES = (
 )
 #: Columns before the swept keys and after them.
 HEAD = ("index", "run_id")
-TAIL = ("seed", "exit_code", "passed", "lost")
+TAIL = ("seed", "exit_code", "passed", "failed_criteria", "lost")
 END = ("waypoint_switches", "findings", "first_finding", "error", "uart0_tx_sha256", "wall_s")
 
 
@@ -39,11 +39,12 @@ def row(record: dict, run, criteria_names: list[str]) -> dict:
     """The results.csv row of one finished run (``run`` is its :class:`RunSpec`)."""
     s = record.get("summary") or {}
     crit = {c["name"]: c["value"] for c in s.get("criteria", [])}
+    failed = [c["name"] for c in s.get("criteria", []) if not c.get("passed")]
     findings = s.get("firmware_findings") or []
     first = findings[0] if findings else None
     out = {"index": run.index, "run_id": run.run_id, **run.values, "seed": run.seed,
            "exit_code": record["exit_code"], "passed": record["exit_code"] == 0,
-           "lost": bool(record.get("lost")),
+           "failed_criteria": ";".join(failed), "lost": bool(record.get("lost")),
            **{f"criterion.{c}": crit.get(c) for c in criteria_names},
            **{k: s.get(k) for k in SUMMARY_FIGURES},
            "waypoint_switches": len(s["waypoint_switches"]) if "waypoint_switches" in s else None,
@@ -105,16 +106,33 @@ def _num(text: str) -> float | None:
 
 def worst_runs(rows: list[dict], criteria: dict[str, bool], runs_by_id: dict, base: str,
                n: int = 3) -> dict:
-    """For each criterion, the ``n`` runs furthest on the failing side, with the command
-    that repeats each alone. ``criteria`` maps name to True for at-least limits."""
+    """For each criterion, the ``n`` runs that failed it furthest, with the command that
+    repeats each alone (none: no run failed it). ``criteria`` maps name to True for
+    at-least limits."""
     out = {}
     for name, at_least in criteria.items():
-        scored = [(v, r) for r in rows if (v := _num(r.get(f"criterion.{name}", ""))) is not None]
+        scored = [(v, r) for r in rows if name in r.get("failed_criteria", "").split(";")
+                  and (v := _num(r.get(f"criterion.{name}", ""))) is not None]
         scored.sort(key=lambda vr: vr[0], reverse=not at_least)
         out[name] = [{"index": int(r["index"]), "run_id": r["run_id"], "value": v,
                       "passed": r["passed"] == "1",
                       "command": runs_by_id[r["run_id"]].command(base) if r["run_id"] in runs_by_id else None}
                      for v, r in scored[:n]]
+    return out
+
+
+def criteria_limits(spec, criteria: dict[str, bool]) -> dict:
+    """sweep.json's ``limits``: each criterion's limit in the sweep's base configuration
+    (with its fixed values), ``at_least`` for a minimum; ``swept`` when a run sets it."""
+    from hil.config import load_config
+    limits = load_config(spec.base, spec.fixed).criteria
+    out = {}
+    for name, at_least in criteria.items():
+        value = getattr(limits, name, None)
+        entry: dict = {"limit": None if value is False else value, "at_least": at_least}
+        if f"criteria.{name}" in spec.keys:
+            entry["swept"] = True
+        out[name] = entry
     return out
 
 
@@ -133,6 +151,7 @@ def sweep_summary(spec, runs, rows: list[dict], criteria: dict[str, bool], execu
             "totals": counts,
             "pass_rate": passed / len(done) if done else None,
             "pass_rate_wilson95": list(ci) if ci else None,
+            "limits": criteria_limits(spec, criteria),
             "worst": worst_runs(rows, criteria, by_id, str(spec.base)),
             "wall_seconds": round(wall_s, 3),
             "runs": [{"index": r.index, "run_id": r.run_id, "values": r.values, "seed": r.seed,

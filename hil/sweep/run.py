@@ -56,7 +56,7 @@ def prepare(sweep_file: str | Path) -> tuple[SweepSpec, list[RunSpec]]:
 def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: str = "failed",
               resume: bool = False, on_record: Callable[[dict, int, int], None] | None = None,
               plots: bool = True, map_figure: str = "cross_track_rms_m", clock=time,
-              run_plots: bool | None = None) -> SweepResult:
+              run_plots: bool | None = None, map_axes: tuple[str, str] | None = None) -> SweepResult:
     """Fly the runs not yet in ``out/results.csv`` and write the sweep's outputs.
 
     Parameters
@@ -76,6 +76,8 @@ def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: s
         Draw the sweep's plots.
     run_plots : bool or None
         Draw the plots of each kept failed run (None: as ``plots``).
+    map_axes : (str, str) or None
+        The two swept keys of pass_map.png (None: chosen, :func:`hil.sweep.plots.map_axes`).
     """
     from hil.config import load_config
     out = Path(out)
@@ -125,6 +127,6 @@ def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: s
     res.write_json(out / "sweep.json", summary)
     if plots and rows:
         from hil.sweep.plots import plot_sweep
-        summary["plots"] = [str(p) for p in plot_sweep(out, spec, rows, map_figure)]
+        summary["plots"] = [str(p) for p in plot_sweep(out, spec, rows, map_figure, map_axes)]
         res.write_json(out / "sweep.json", summary)
     return SweepResult(summary, out, interrupted)
