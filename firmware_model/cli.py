@@ -88,7 +88,8 @@ def _serve(argv: list[str]) -> int:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``firmware-model`` console script; returns the exit status."""
     argv = sys.argv[1:] if argv is None else list(argv)
-    parser = argparse.ArgumentParser(prog="firmware-model", description=__doc__.splitlines()[0])
+    # The docstring's first line without its reST literal marks: --help is plain text.
+    parser = argparse.ArgumentParser(prog="firmware-model", description=__doc__.splitlines()[0].replace("``", ""))
     sub = parser.add_subparsers(dest="command", required=True)
     rp = sub.add_parser("replay", help="run an event script and print every observable")
     rp.add_argument("events", metavar="EVENTS", nargs="?", help="event script file, or - for stdin")

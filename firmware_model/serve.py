@@ -522,7 +522,8 @@ def add_arguments(parser) -> None:
     where = parser.add_mutually_exclusive_group(required=True)
     where.add_argument("--pty", action="store_true",
                        help="create the ptys and print their slave paths (uart0, io; and radio "
-                            "with --realtime)")
+                            "with --realtime); lock-step, it serves one hil run and exits when the "
+                            "host quits")
     where.add_argument("--uart0", metavar="PATH", help="uart0 device (e.g. a pty slave)")
     parser.add_argument("--io", metavar="PATH", help="io device (required with --uart0 for lock-step)")
     parser.add_argument("--radio", metavar="PATH",

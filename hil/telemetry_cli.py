@@ -29,6 +29,29 @@ EXIT_INTERRUPTED = 130  # 128 + SIGINT, the shell convention
 CLOCK = SystemClock()
 """Wall clock of the MAVLink replay and link upkeep (tests put a simulated one here)."""
 
+PROGRESS_S = 5.0
+"""A long decode or replay says how far it is on stderr at most this often (s of wall clock)."""
+
+
+class _Progress:
+    """``capture.bin: 34 % read (34.0 of 100.0 MB), 12345 records`` on stderr, at most once
+    per :data:`PROGRESS_S`: a large capture or a paced replay is seen to go on."""
+
+    def __init__(self, name: str, total_bytes: int | None, dec: TelemetryDecoder):
+        self.name, self.total, self.dec = name, total_bytes, dec
+        self._last = CLOCK.monotonic()
+
+    def tick(self, replayed: int | None = None) -> None:
+        now = CLOCK.monotonic()
+        if now - self._last < PROGRESS_S:
+            return
+        self._last = now
+        read_mb = self.dec.stream_offset / 1e6
+        where = (f"{100.0 * self.dec.stream_offset / self.total:.0f} % read ({read_mb:.1f} of "
+                 f"{self.total / 1e6:.1f} MB)" if self.total else f"{read_mb:.1f} MB read")
+        sent = "" if replayed is None else f", {replayed} of them sent over MAVLink"
+        click.echo(f"{self.name}: {where}, {self.dec.counters.records} records{sent}", err=True)
+
 _framing_option = click.option(
     "--framing", type=click.Choice(("auto",) + FRAMINGS), default="auto", show_default=True,
     help="Record framing: the listing's NUL bytes, the thesis Table 7.1 sentence, or either.")
@@ -210,6 +233,12 @@ def decode(capture, fmt, framing, lat_hemisphere, lon_hemisphere, mavlink_addres
                 tlog_path = "stdin.tlog" if capture == "-" else Path(capture).with_suffix(".tlog").name
             gs, feed = _open_ground_station(mavlink_address, tlog_path, ir_voffset_v, context, mavlink_sysid)
             replay_time, pacer = ReplayTime(), Pacer(speed, CLOCK, idle=gs.service)
+        try:
+            size = os.fstat(stream.fileno()).st_size if capture != "-" else None
+        except (OSError, ValueError):
+            size = None
+        progress = _Progress(name, size or None, dec)
+        replayed = [0]
 
         def on_item(item, flags):
             if kml_path is not None and item.kind == "record":
@@ -218,6 +247,8 @@ def decode(capture, fmt, framing, lat_hemisphere, lon_hemisphere, mavlink_addres
                 t_s = replay_time.of(item)
                 pacer.wait_until(t_s)
                 feed.item(item, t_s, flags)
+                replayed[0] += item.kind == "record"
+                progress.tick(replayed[0])
         try:
             sink = _Sink(sys.stdout, fmt, on_item=on_item)
             emit = sink.emit
@@ -229,6 +260,7 @@ def decode(capture, fmt, framing, lat_hemisphere, lon_hemisphere, mavlink_addres
                 if not chunk:
                     break
                 emit(dec.feed(chunk))
+                progress.tick(replayed[0] if gs is not None else None)
             emit(dec.flush())
         except BrokenPipeError:
             # The reader of our output went away (`| head`): not an error of the capture.

@@ -33,6 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hil.report.format import number, with_unit
 from hil.report.rundata import read_csv_columns
 
 DEFAULT_TOLERANCES = {"command_deg": 0.5, "switch_s": 1.0, "track_m": 5.0, "alt_m": 2.0}
@@ -272,7 +273,8 @@ def report_text(rep: dict) -> str:
     tol = rep["tolerances"]
 
     def f(x, unit):
-        return "n/a" if x is None else f"{x:.3f} {unit}"
+        # The declared precision of angles and metres (hil/report/format.py): 2 decimals.
+        return with_unit(number(x, 2), unit)
     lines = [f"A: {rep['run_a']} ({rep['board_a']}, {rep['command_source']['a']} commands)",
              f"B: {rep['run_b']} ({rep['board_b']}, {rep['command_source']['b']} commands)",
              f"{rep['fixes']} fixes compared ({rep['span']}); tolerances: command {tol['command_deg']:g} deg, "
@@ -281,7 +283,8 @@ def report_text(rep: dict) -> str:
                             ("altitude", "alt_m", "m")):
         d = rep[key]
         first = d["first_beyond"]
-        where = "none" if first is None else f"t = {first['t_s']:g} s (A {first['a']}, B {first['b']})"
+        where = "none" if first is None else \
+            f"t = {first['t_s']:g} s (A {f(first['a'], unit)}, B {f(first['b'], unit)})"
         lines.append(f"{name}: max {f(d['max_abs'], unit)}, rms {f(d['rms'], unit)}; first beyond tolerance: {where}")
     sw = rep["waypoint_switches"]
     lines.append(f"waypoint switches: {len(sw['pairs'])} in both, max |dt| {sw['max_abs_dt_s']:g} s"

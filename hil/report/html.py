@@ -161,10 +161,14 @@ def render_report(run_dir: Path | str) -> str:
     parts.append("</div>")
 
     findings = s.get("firmware_findings") or []
-    parts.append(_section("findings", "Firmware findings", _table(
+    ends = (s.get("scoring_window") or {}).get("ends_at_s")
+    after = ends is not None and findings and all((f.get("t_s") or 0) >= ends for f in findings)
+    parts.append(_section("findings", "Firmware findings", (_table(
         ("first t", "kind", "where", "count", "last t"),
         [(f"{number(f.get('t_s'), 2)} s", f.get("kind", ""), f.get("where", ""), f.get("count", 1),
           f"{number(f.get('last_t_s', f.get('t_s')), 2)} s") for f in findings], num_cols=(0, 3, 4))
+        + (_empty(f"All after the switch onto the last waypoint at {number(ends, 0)} s: the firmware has no "
+                  "waypoint left to fly to (README, First run).") if after else ""))
         if findings else _empty("none")))
 
     pilot = s.get("pilot_override")

@@ -306,3 +306,32 @@ def test_empty_capture_with_mavlink_is_a_clear_error(tmp_path, receiver):
     capture.write_bytes(b"")
     res = CliRunner().invoke(telemetry, ["decode", str(capture), "--mavlink", receiver.address])
     assert res.exit_code == 2 and "is empty" in res.output and isinstance(res.exception, SystemExit)
+
+
+def test_a_paced_replay_says_how_far_it_is(tmp_path, monkeypatch, receiver):
+    # One record a second on the simulated clock: a line every 5 s (PROGRESS_S), after
+    # the 6th, 11th and 16th record; the capture is read whole at once (one chunk).
+    res, _, _ = replay(tmp_path, monkeypatch, GOLDEN.read_bytes(), receiver=receiver)
+    size_mb = GOLDEN.stat().st_size / 1e6
+    lines = [line for line in res.output.splitlines() if "sent over MAVLink" in line]
+    assert lines == [f"{tmp_path / 'capture.bin'}: 100 % read ({size_mb:.1f} of {size_mb:.1f} MB), 20 records, "
+                     f"{n} of them sent over MAVLink" for n in (6, 11, 16)]
+
+
+def test_a_long_decode_says_how_far_it_is(tmp_path, monkeypatch):
+    class Slow:
+        """A wall clock on which each look takes 5 s: every chunk is a progress line."""
+        now = 0.0
+
+        def monotonic(self):
+            self.now += 5.0
+            return self.now
+    data = GOLDEN.read_bytes()
+    capture = tmp_path / "capture.bin"
+    capture.write_bytes(data)
+    monkeypatch.setattr(telemetry_cli, "CLOCK", Slow())
+    monkeypatch.setattr(telemetry_cli, "CHUNK_BYTES", len(data) // 4 + 1)     # four chunks
+    res = CliRunner().invoke(telemetry, ["decode", str(capture)])
+    assert res.exit_code == 0, res.output
+    shares = [int(line.split(": ")[1].split(" %")[0]) for line in res.output.splitlines() if "% read" in line]
+    assert len(shares) == 4 and shares == sorted(shares) and shares[-1] == 100

@@ -2,6 +2,7 @@
 import csv
 import json
 import math
+import re
 
 import pytest
 from click.testing import CliRunner
@@ -89,7 +90,11 @@ def test_controlled_differences_are_reported(tmp_path):
     # Looser command and switch tolerances: only the finding is left.
     res = run_cli(a, b, "--tolerance", "command_deg=1.5", "--tolerance", "switch_s=2")
     assert res.exit_code == 1 and "findings in one run only" in res.output
-    assert "pitch command: max 1.000 deg" in res.output
+    assert "pitch command: max 1.00 deg" in res.output      # the declared 2 decimals of an angle
+    # Beyond the default tolerance the first fix's values are rounded the same way.
+    res = run_cli(a, b)
+    assert "first beyond tolerance: t = 25 s (A 2.00 deg, B 3.00 deg)" in res.output
+    assert not re.search(r"\d\.\d{4,}", res.output)          # no raw float anywhere
 
 
 def test_nan_in_one_run_is_beyond_any_tolerance_and_span_pattern_stops_at_the_path_end(tmp_path):

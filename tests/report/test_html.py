@@ -202,3 +202,12 @@ def test_the_pilot_table_has_the_line_high_column(tmp_path):
     assert page.rows["pilot"][0] == [("", h) for h in ("switch off", "switch on", "line low", "line high",
                                                          "bias bank / pitch", "records", "findings")]
     assert page.table("pilot") == [["30.00 s", "40.00 s", "30.123 s", "40.125 s", "0.000 / 0.000 V", "0", "none"]]
+
+
+def test_findings_after_the_last_waypoint_are_said_to_be(tmp_path):
+    (tmp_path / "summary.json").write_text(json.dumps({
+        "scenario": "s", "complete": True, "passed": True, "epochs": 130,
+        "scoring_window": {"from_s": 2.0, "to_s": 116.0, "epochs": 115, "settle_s": 2.0, "ends_at_s": 117.0},
+        "firmware_findings": [{"t_s": 117.11, "kind": "zero-division", "where": "vectorField", "count": 6}]}))
+    page = Page(render_report(tmp_path))
+    assert "All after the switch onto the last waypoint at 117 s" in page.sections["findings"]
