@@ -22,7 +22,9 @@ def test_json_summary_and_exit_0(tmp_path):
     assert proc.returncode == 0, proc.stderr
     summary = json.loads(proc.stdout)
     assert summary["passed"] and summary["epochs"] == 130
-    assert summary == read_summary(tmp_path) | {"startup_seconds": summary["startup_seconds"]}
+    # summary.json, and the run directory it is in
+    assert summary == read_summary(tmp_path) | {"startup_seconds": summary["startup_seconds"],
+                                                "run_dir": str(tmp_path)}
 
 
 def test_a_failed_criterion_exits_1(tmp_path):

@@ -2,6 +2,7 @@
 the run gives the same files as one kernel call per stretch (docs/bench.md, loop step 4)."""
 from __future__ import annotations
 
+import base64
 import re
 import shutil
 
@@ -19,6 +20,14 @@ WALL = re.compile(rb'"(pid|wall_seconds|real_time_factor|startup_seconds|wall_s|
                   rb'|timing[^"]*|lateness[^"]*)": [^,\n}]*')
 HTML_WALL = re.compile(rb'<tr><td>(wall-clock time|real-time factor|board start-up)</td>'
                        rb'<td class="num">[^<]*</td></tr>')
+# report.html carries small files (summary.json among them) as data: links, and their sizes.
+DATA_URI = re.compile(rb'href="data:[^;"]*;base64,([^"]*)"')
+FILE_SIZE = re.compile(rb'<span class="muted">[^<]*, (in this page|beside it)</span>')
+
+
+def _no_wall(data: bytes) -> bytes:
+    data = DATA_URI.sub(lambda m: b'href="' + _no_wall(base64.b64decode(m.group(1))) + b'"', data)
+    return FILE_SIZE.sub(b"", HTML_WALL.sub(b"", WALL.sub(lambda m: b'"' + m.group(1) + b'": X', data)))
 
 
 def stretch_by_stretch(self, k):
@@ -34,7 +43,7 @@ def files(run_dir):
         if path.is_file() and path.suffix != ".png":
             data = path.read_bytes()
             if path.name in ("summary.json", "properties.json", "report.html"):
-                data = HTML_WALL.sub(b"", WALL.sub(lambda m: b'"' + m.group(1) + b'": X', data))
+                data = _no_wall(data)
             out[str(path.relative_to(run_dir))] = data
     return out
 
