@@ -33,8 +33,11 @@ class DaskExecutor(Executor):
         self._cluster = None
         if address == LOCAL:
             dask.config.set({"distributed.scheduler.allowed-failures": MAX_ATTEMPTS - 1})
+            # No dashboard; the scheduler's HTTP server (health routes) on a free loopback
+            # port rather than 8787, which another cluster may hold ("Port 8787 is already in use").
             self._cluster = LocalCluster(n_workers=max(1, workers or 1), threads_per_worker=1,
-                                         processes=True, host="127.0.0.1", dashboard_address=None)
+                                         processes=True, host="127.0.0.1", dashboard_address=None,
+                                         scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"})
             self.client = Client(self._cluster)
         else:
             try:

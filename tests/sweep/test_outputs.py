@@ -144,3 +144,25 @@ def test_a_scheduler_that_cannot_be_reached_leaves_no_out_directory(write_sweep,
                                       "--scheduler", "tcp://127.0.0.1:9"])
     assert res_.exit_code == 2 and "cannot connect" in res_.output
     assert not (tmp_path / "o").exists()
+
+
+def test_a_local_dask_cluster_does_not_want_port_8787():
+    # Another cluster (here a socket on 127.0.0.1:8787, when the port is free) holds
+    # distributed's default HTTP port: the local cluster takes a free one, silently.
+    import socket
+    import warnings
+    pytest.importorskip("distributed")
+    from hil.sweep.dask_pool import LOCAL, DaskExecutor
+    holder = socket.socket()
+    try:
+        holder.bind(("127.0.0.1", 8787))
+        holder.listen()
+    except OSError:
+        pass      # held already: the same situation
+    try:
+        with warnings.catch_warnings(record=True) as seen:
+            warnings.simplefilter("always")
+            DaskExecutor(LOCAL, 1).close()
+    finally:
+        holder.close()
+    assert not [w for w in seen if "8787" in str(w.message)]
