@@ -57,12 +57,12 @@ class RunProgress:
         self._line_done = 0
         self._step = max(LINE_EPOCHS_MIN, min(LINE_EPOCHS_MAX, math.ceil(self.total / 100)))
         self._bar = None
+        self._done = 0          # before the bar: it asks for its text as it starts
         if mode == "bar":
             import click
             self._bar = click.progressbar(length=self.total, label="flying", file=self.stream, show_eta=False,
                                           item_show_func=self._bar_info)
             self._bar.__enter__()
-        self._done = 0
 
     def _left_text(self, done: int) -> str:
         elapsed = self.clock() - self._t0

@@ -51,10 +51,20 @@ def test_a_line_says_the_simulated_time_the_share_and_the_time_left():
     assert out.getvalue() == "epoch 1/130 (simulated 1 s, 1 %, 1:04 left)\n"
 
 
+class Terminal(io.StringIO):
+    """A stream click draws its bar on (it hides the bar on anything else)."""
+
+    def isatty(self):
+        return True
+
+
 def test_the_bar_labels_its_figures():
-    out, clock = io.StringIO(), Clock()
-    progress = RunProgress("bar", 10, out, clock)
+    out, clock = Terminal(), Clock()
+    progress = RunProgress("bar", 10, out, clock)       # drawn at once, at 0 of 10
     clock.now += 2.0
     progress.update(4)
-    assert progress._bar_info(None) == "simulated 4 of 10 s, 3 s left"
     progress.close()
+    text = out.getvalue()
+    assert "flying" in text and "simulated 0 of 10 s" in text
+    # 2 s for 4 epochs: 6 more take 3 s.
+    assert "simulated 4 of 10 s, 3 s left" in text
