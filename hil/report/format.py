@@ -208,8 +208,9 @@ def headline(summary: dict, error: str | None = None) -> str:
 
 
 def scoring_text(summary: dict) -> str:
-    """The scoring window in words: ``t = 2-116 s, 115 of 130 epochs (from the settling
-    time to the switch onto the last waypoint at 117 s)``; empty when nothing was scored."""
+    """The scoring window in words: ``t = 2-116 s, 115 of 130 epochs, 88 % (from 2 s, the
+    loop closed, to the switch onto the last waypoint at 117 s); the 13 s flown after it
+    are not scored``; empty when nothing was scored."""
     w = summary.get("scoring_window") or {}
     if not w.get("epochs"):
         return ""
