@@ -36,13 +36,6 @@ def _fixed_margins(fig: Figure, left_in: float, bottom_in: float, right_in: floa
     fig.subplots_adjust(left=left_in / w, bottom=bottom_in / h, right=1.0 - right_in / w,
                         top=1.0 - top_in / h, hspace=hspace)
 
-def break_wraps(t: np.ndarray, deg: np.ndarray, period: float = 360.0) -> tuple[np.ndarray, np.ndarray]:
-    """Angles wrapped to [0, period) with a NaN inserted where they jump by more than half a
-    period, so a line through 359 -> 0 deg is not drawn across the axis."""
-    deg = np.mod(deg, period)
-    jumps = np.flatnonzero(np.abs(np.diff(deg)) > period / 2) + 1
-    return np.insert(t.astype(float), jumps, np.nan), np.insert(deg, jumps, np.nan)
-
 
 def _unique_waypoints(waypoints: list[tuple[float, float]]) -> list[tuple[tuple[float, float], list[int]]]:
     """Waypoint positions with the indices that share each (the square repeats its corners)."""
@@ -214,8 +207,11 @@ def _cross_track_panel(ax, run: RunData, t_max: float) -> None:
     shown = [f for f in (path, leg) if f is not None]
     if not shown:
         return
-    # The epochs scored: from the settling time up to, not including, the closing switch.
-    t_lo, t_hi = (window[0], window[1] if window[1] is not None else np.inf) if window else (0.0, np.inf)
+    # The epochs scored: from the settling time up to, not including, the closing switch
+    # (a run directory from before summary.json said so: up to the last switch).
+    switch_times = [s for _, s in run.switches]
+    t_lo, t_hi = (window[0], window[1] if window[1] is not None else np.inf) if window else \
+        (0.0, max(switch_times) if switch_times else np.inf)
     inside = [f[1][(f[0] >= t_lo) & (f[0] < t_hi) & (f[0] <= t_max) & np.isfinite(f[1])] for f in shown]
     inside = [v for v in inside if v.size] or [f[1][np.isfinite(f[1])] for f in shown]
     lo = min(min(float(v.min(initial=0.0)) for v in inside), 0.0)
