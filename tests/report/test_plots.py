@@ -210,7 +210,10 @@ def test_the_scoring_window_and_which_cross_track_is_scored(run_dir):
     assert labels == ["to the active leg, + right (not scored)"]
 
 
-def test_what_runs_off_the_cross_track_scale_is_marked(tmp_path):
+@pytest.mark.parametrize("window", [True, False])
+def test_what_runs_off_the_cross_track_scale_is_marked(tmp_path, window):
+    # Without a scoring window (a run directory from before summary.json had one) the
+    # scale ends at the last switch, 56 s, as well.
     import csv
     d = write_run(tmp_path / "r")
     rows = list(csv.reader(open(d / "epochs.csv")))
@@ -220,7 +223,7 @@ def test_what_runs_off_the_cross_track_scale_is_marked(tmp_path):
     with open(d / "epochs.csv", "w", newline="") as f:
         csv.writer(f).writerows([header, *body])
     run = with_summary(d, scoring_window={"from_s": 2.0, "to_s": 55.0, "epochs": 54, "settle_s": 2.0,
-                                          "ends_at_s": 56.0})
+                                          "ends_at_s": 56.0} if window else None)
     fig = fig7_4_figure(run)
     lo, hi = fig.axes[4].get_ylim()
     assert hi < 10.0                          # scaled to the window: 1 m and the 0.5 m of the leg
