@@ -28,3 +28,10 @@ def receiver():
 @pytest.fixture
 def clock():
     return FakeClock()
+
+
+@pytest.fixture(autouse=True)
+def _in_tmp_path(tmp_path, monkeypatch):
+    """Every test from its own directory: ``decode --mavlink`` writes its tlog into the
+    current one, which must never be the repository's."""
+    monkeypatch.chdir(tmp_path)
