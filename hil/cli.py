@@ -19,7 +19,7 @@ from pathlib import Path
 
 import click
 
-from hil.groundstation.address import DEFAULT_MAVLINK_ADDRESS, check_mavlink_option
+from hil.groundstation.address import DEFAULT_MAVLINK_ADDRESS, check_mavlink_option, check_sysid_option
 from hil.options import finite, not_empty
 from hil.outfiles import full_disk
 
@@ -55,7 +55,8 @@ class _LazyGroup(click.Group):
 
     def format_commands(self, ctx, formatter):
         names = self.list_commands(ctx)
-        limit = formatter.width - 6 - max(map(len, names))
+        # The whole first sentence, never cut: write_dl wraps a long one onto more lines.
+        limit = 1000
         rows = []
         for name in names:
             cmd = self.commands.get(name)
@@ -71,7 +72,8 @@ class _LazyGroup(click.Group):
             formatter.write_dl(rows)
 
 
-@click.group(cls=_LazyGroup)
+@click.group(cls=_LazyGroup, epilog="Start with 'hil run' (bench.toml against the emulated board); "
+             "'hil COMMAND --help' tells each command. README.md and docs/ tell the rest.")
 @click.version_option(package_name="uav-hil-bench")
 def main():
     """Hardware-in-the-loop bench for the MSP430F149 flight computer."""
@@ -102,10 +104,33 @@ def _on_sigterm(signum, frame):
     raise _Interrupted()
 
 
-@main.command()
+_RUN_EPILOG = """\b
+Exit status:
+  0    every criterion passed
+  1    a criterion failed (the run is complete; the summary names it)
+  2    usage or configuration error, or an unusable output directory
+  3    the board or a link failed (outputs so far are kept)
+  4    a defect of the bench (HIL_DEBUG=1 shows the traceback)
+  5    an output did not fit (disk full, quota): the file is named
+  130  interrupted (Ctrl-C, SIGTERM; outputs so far are kept)
+
+\b
+Examples:
+  hil run                                       bench.toml, 130 s, the square
+  hil run --set scenario.duration_s=300 --set wind.east_mps=5
+  hil run --set 'faults.ir_bias=[{start_s = 30.0, end_s = 40.0, pair = "pitch", bias_v = 0.05}]'
+  hil run --json --quiet > summary.json         (the JSON also says run_dir)
+  hil run --board serial --uart0 /dev/ttyUSB0 --io /dev/ttyUSB1
+  hil run --board native --firmware src/main.c --firmware src/uart.c   your own C firmware
+An array of tables ([[faults.ir_bias]] in the file) is one --set of a TOML array of
+inline tables, as above; docs/configuration.md lists every key."""
+
+
+@main.command(epilog=_RUN_EPILOG)
 @click.argument("config", type=click.Path(dir_okay=False), default="bench.toml")
 @click.option("--set", "overrides", multiple=True, metavar="SECTION.KEY=VALUE",
-              help="Override one configuration value (repeatable), e.g. gps.pos_noise_m=2.")
+              help="Override one configuration value (repeatable), e.g. gps.pos_noise_m=2; VALUE is TOML "
+              "(see the examples below).")
 @click.option("--out", type=click.Path(file_okay=False), callback=not_empty,
               help="Run directory (default: output.dir/<timestamp>).")
 @click.option("--board", "board_kind", type=click.Choice(["emulated", "serial", "model", "native"]),
@@ -119,17 +144,21 @@ def _on_sigterm(signum, frame):
 @click.option("--quiet", is_flag=True, help="No progress, no summary table.")
 @click.option("--progress", "progress_mode", type=click.Choice(["auto", "bar", "lines", "none"]),
               default="auto", show_default=True,
-              help="auto: a bar on a terminal, nothing otherwise (CI); lines: 'epoch N/M' on stderr.")
+              help="auto: a bar on a terminal, else (CI, a pipe) lines; lines: 'epoch N/M' on stderr, at most "
+              "one a second and about a hundred a run; none with --quiet or --json.")
 @click.option("--mavlink", "mavlink_address", is_flag=False, flag_value=DEFAULT_MAVLINK_ADDRESS, default=None,
               metavar="[ADDRESS]", callback=check_mavlink_option,
               help=f"Send telemetry and truth as MAVLink to ADDRESS (pymavlink form; alone: "
               f"{DEFAULT_MAVLINK_ADDRESS}) and log it to mavlink.tlog; see docs/ground-station.md.")
+@click.option("--mavlink-sysid", "mavlink_sysids", default=None, metavar="N[,M]", callback=check_sysid_option,
+              help="MAVLink system ids of the telemetry and the truth vehicle (default 1,2; N alone: N and "
+              "N+1), to keep clear of a real or SITL vehicle.")
 @click.option("--pace", type=click.FloatRange(min=0, min_open=True), default=None, metavar="N", callback=finite,
               help="Hold an emulated run to N times real time for watching (1 = real time); same bytes.")
 @click.option("--junit-xml", "junit_xml", type=click.Path(dir_okay=False),
               help="Also write the result as JUnit XML: a testcase for the board and one per criterion.")
 def run(config, overrides, out, board_kind, firmware, uart0, io_port, baud, as_json, quiet, progress_mode,
-        mavlink_address, pace, junit_xml):
+        mavlink_address, mavlink_sysids, pace, junit_xml):
     """Run the bench described by CONFIG (default bench.toml)."""
     from hil.config import ConfigError, load_config
     if junit_xml:
@@ -160,8 +189,10 @@ def run(config, overrides, out, board_kind, firmware, uart0, io_port, baud, as_j
     from hil.runner import run_bench
     signal.signal(signal.SIGTERM, _on_sigterm)
     if progress_mode == "auto":
-        progress_mode = "bar" if (not quiet and not as_json and sys.stderr.isatty()
-                                  and not os.environ.get("CI")) else "none"
+        # A bar on a terminal; in a log (CI, a pipe) throttled lines, so that a long run
+        # is seen to go on (hil/report/progress.py).
+        progress_mode = ("none" if quiet or as_json else
+                         "bar" if sys.stderr.isatty() and not os.environ.get("CI") else "lines")
     from hil.rundir import RunDirError, prepare_run_dir
     run_dir = _run_dir(cfg, out)
     try:
@@ -175,7 +206,7 @@ def run(config, overrides, out, board_kind, firmware, uart0, io_port, baud, as_j
         from hil.groundstation import GroundStationError
         from hil.groundstation.session import RunGroundStation
         try:
-            ground_station = RunGroundStation(cfg, run_dir, mavlink_address, pace)
+            ground_station = RunGroundStation(cfg, run_dir, mavlink_address, pace, sysids=mavlink_sysids)
         except GroundStationError as exc:
             _fail(str(exc), EXIT_USAGE)
     try:
@@ -198,7 +229,8 @@ def run(config, overrides, out, board_kind, firmware, uart0, io_port, baud, as_j
         click.echo(f"hil: board or link failure: {result.error}", err=True)
         click.echo(f"hil: outputs so far are in {run_dir}", err=True)
     if as_json:
-        click.echo(json.dumps(result.summary, indent=2))
+        # Which directory it wrote, as the JUnit report says it (summary.json itself does not).
+        click.echo(json.dumps({**result.summary, "run_dir": str(run_dir)}, indent=2))
     elif not quiet and "epochs" in result.summary:
         from hil.report.format import summary_text
         click.echo(summary_text(result.summary, run_dir, result.error))
@@ -236,7 +268,9 @@ def _junit(path, summary: dict, cfg_or_identity, run_dir, error, error_case: str
 
 @main.command()
 @click.option("--airspeed", type=float, default=27.88, show_default=True, help="Airspeed (m/s).")
-@click.option("--altitude", type=float, default=992.0, show_default=True, help="Altitude (m).")
+@click.option("--altitude", type=float, default=992.0, show_default=True,
+              help="Altitude, m MSL (the bench's NED origin is at sea level). It only places the state: the air "
+              "density is the airframe's constant.")
 @click.option("--json", "as_json", is_flag=True, help="Print JSON.")
 def trim(airspeed, altitude, as_json):
     """Steady level wings-level trim of the Aerosonde."""

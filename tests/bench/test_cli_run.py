@@ -22,7 +22,9 @@ def test_json_summary_and_exit_0(tmp_path):
     assert proc.returncode == 0, proc.stderr
     summary = json.loads(proc.stdout)
     assert summary["passed"] and summary["epochs"] == 130
-    assert summary == read_summary(tmp_path) | {"startup_seconds": summary["startup_seconds"]}
+    # summary.json, and the run directory it is in
+    assert summary == read_summary(tmp_path) | {"startup_seconds": summary["startup_seconds"],
+                                                "run_dir": str(tmp_path)}
 
 
 def test_a_failed_criterion_exits_1(tmp_path):
@@ -79,7 +81,8 @@ def _start_and_wait_for_epoch(tmp_path, n):
                              "--set", "output.plots=false", "--set", "criteria.min_waypoint_switches=false"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     for line in proc.stderr:
-        if line.startswith(f"epoch {n}/"):
+        # Lines are throttled (hil/report/progress.py): the first at or past epoch n.
+        if line.startswith("epoch ") and int(line.split()[1].split("/")[0]) >= n:
             return proc
     raise AssertionError(f"hil run ended before epoch {n}: {proc.wait()}")
 
