@@ -71,11 +71,12 @@ def test_the_command_list_gives_each_summary_whole():
 
 
 def test_run_help_lists_the_exit_codes_and_an_array_of_tables():
-    from hil.cli import EXIT_BOARD, EXIT_FAILED, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_PASSED, EXIT_USAGE
+    from hil.cli import (EXIT_BOARD, EXIT_FAILED, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OUTPUT, EXIT_PASSED,
+                         EXIT_USAGE)
     out = CliRunner().invoke(main, ["run", "--help"], terminal_width=120).output
     codes = [int(line.split()[0]) for line in out.splitlines()
              if line.strip() and line.split()[0].isdigit() and line.startswith("    ")]
-    assert codes == [EXIT_PASSED, EXIT_FAILED, EXIT_USAGE, EXIT_BOARD, EXIT_INTERNAL, EXIT_INTERRUPTED]
+    assert codes == [EXIT_PASSED, EXIT_FAILED, EXIT_USAGE, EXIT_BOARD, EXIT_INTERNAL, EXIT_OUTPUT, EXIT_INTERRUPTED]
     example = next(line.split("hil run ", 1)[1] for line in out.splitlines() if "faults.ir_bias=[{" in line)
     # The example, as a shell would split it, is a valid --set of the configuration.
     import shlex
