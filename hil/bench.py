@@ -12,14 +12,14 @@ At each physics step boundary (10 ms by default) the loop
 5. after the run that completes a fix, reads the board's answer: DAC7512 frames (new
    commands, in effect from the next step), telemetry bytes, findings.
 
-How time reaches the board is its pacing's business: :class:`LockStep` moves the board's
-clock with ``T`` lines and waits on ``S`` barriers, so nothing depends on the wall clock;
-:class:`RealTime` sleeps to each step boundary and measures how late it was.
+How time reaches the board is its pacing's business (:mod:`hil.loop.pacing`):
+``LockStep`` moves the board's clock with ``T`` lines and waits on ``S`` barriers
+(through the board exchange, the only owner of both), so nothing depends on the wall
+clock; ``RealTime`` sleeps to the end of each step and measures how late it was.
 docs/bench.md tells the whole story.
 """
 from __future__ import annotations
 
-import bisect
 import dataclasses
 import datetime
 import hashlib
@@ -36,10 +36,11 @@ from hil.earth import LocalFrame
 from hil.envelope import EnvelopeMonitor
 from hil.link import LinkError
 from hil.link import io_protocol as iop
+from hil.loop.pacing import LockStep, RealTime
 from hil.pilot import PILOT_PIN, pilot_session
 from hil.report.summary import FlightResult, PatternStats, build_summary
 from hil.report.writer import EpochRow
-from hil.sensors.gps import ACLK_HZ, GpsReceiver, byte_schedule
+from hil.sensors.gps import ACLK_HZ, GpsReceiver
 from hil.telemetry import Calibration, TelemetryDecoder
 from hil.world import World
 
@@ -63,147 +64,6 @@ class EpochState:
 
 #: Wall-clock seconds at least between two interim summaries (every 10 epochs otherwise).
 INTERIM_SUMMARY_S = 1.0
-
-
-# -- pacing: how time and bytes reach the board ----------------------------------------------
-
-class LockStep:
-    """A board whose clock is the host's: ``T`` lines move it, ``S`` barriers say when it
-    has reacted. The run is the same bytes at any speed, and steps with nothing due in
-    between may be integrated in one call.
-
-    Parameters
-    ----------
-    board : BoardHandle
-    """
-
-    lockstep = True
-    #: Several physics steps may run in one call.
-    batch = True
-    #: io lines that need no answer wait for the next barrier and share its write.
-    hold_lines = True
-
-    def __init__(self, board: BoardHandle, write_ahead: bool = True):
-        self.board = board
-        self.board_tick = 0      # the board's clock, as far as the loop has moved it
-        self.released = 0        # uart0 bytes handed over (barriers count these)
-        self.write_ahead = write_ahead
-
-    @property
-    def lateness_s(self):
-        return ()
-
-    def boot(self, bench: "Bench") -> None:
-        """Power the board on on the bench, level and still, for ``board.boot_s``: its
-        start-up calibration is done before the first fix."""
-        board = self.board
-        boot_s = bench.cfg.board.boot_s
-        if boot_s > 0:
-            board.send_io_lines([iop.voltages_line(*bench.world.adc_voltages()),
-                                 iop.ticks_line(round(boot_s * ACLK_HZ)),
-                                 iop.sync_line(self.released)])
-            bench.absorb(board.collect(until_sync=self.released))
-
-    def wait_for(self, t_s: float) -> None:
-        """Nothing to wait for: the board's time is what the loop says it is."""
-
-    def queue(self, data: bytes) -> None:
-        """A fix's bytes, as they are made. The board takes uart0 bytes only up to a
-        barrier's count, so when no fault changes them on the way they go onto the pty
-        at once, in one write, and the barriers release them run by run. The last
-        second's held lines share the write of the first sentence's end; a second
-        without bytes sends them now, so that they never pile up over a silence."""
-        if not data:
-            self.board.send_io_lines([])
-        elif self.write_ahead:
-            self.board.send_uart0(data)
-
-    def due_runs(self, wire: "_Wire", tick: int) -> list:
-        return wire.due_runs(tick)
-
-    def release(self, data: bytes) -> None:
-        """Hand over a run of uart0 bytes (written now unless written ahead)."""
-        if not self.write_ahead:
-            self.board.send_uart0(data)
-        self.released += len(data)
-
-    def clock_to(self, tick: int, lines: list) -> None:
-        """Add the ``T`` line that brings the board's clock to ``tick`` (if it is behind)."""
-        if tick > self.board_tick:
-            lines.append(iop.ticks_line(tick - self.board_tick))
-            self.board_tick = tick
-
-    def barrier(self, lines: list) -> int:
-        """Add an ``S`` barrier after the uart0 bytes handed over so far; returns its count."""
-        lines.append(iop.sync_line(self.released))
-        return self.released
-
-    def answer(self, sync: int | None, idle, last_barrier: bool = False) -> Collected | None:
-        """The board's answer to barrier ``sync`` (``idle`` runs while it works), or None
-        when the step set no barrier to wait for; ``last_barrier``: to the last barrier
-        sent (barriers with no uart0 bytes between them share a count)."""
-        if sync is None:
-            return None
-        return self.board.collect(until_sync=sync, idle=idle, last_barrier=last_barrier)
-
-    def finish(self, end_tick: int) -> Collected:
-        """Bring the board to the end time and collect whatever it still had to say."""
-        board = self.board
-        board.send_io_lines([iop.ticks_line(end_tick - self.board_tick), iop.sync_line(self.released)])
-        return board.collect(until_sync=self.released)
-
-
-class RealTime:
-    """A board with its own clock: each step waits for its wall-clock time, uart0 bytes
-    go when they arrive, and what the board sends is read at every step.
-
-    Parameters
-    ----------
-    board : BoardHandle
-    clock : object with ``monotonic()`` and ``sleep(s)``
-    wall_start : float
-        ``clock.monotonic()`` at t = 0.
-    """
-
-    lockstep = False
-    batch = False
-    hold_lines = False
-
-    def __init__(self, board: BoardHandle, clock, wall_start: float):
-        self.board, self.clock, self.wall_start = board, clock, wall_start
-        #: How late each step boundary was reached (s); compact, for the timing figures.
-        self.lateness_s = array("d")
-
-    def boot(self, bench: "Bench") -> None:
-        """A real board says what it has (its calibration packet, if it just started)."""
-        bench.absorb(self.board.collect())
-
-    def wait_for(self, t_s: float) -> None:
-        delay = self.wall_start + t_s - self.clock.monotonic()
-        if delay > 0:
-            self.clock.sleep(delay)
-        self.lateness_s.append(max(0.0, -delay))
-
-    def queue(self, data: bytes) -> None:
-        pass
-
-    def due_runs(self, wire: "_Wire", tick: int) -> list:
-        return wire.due_bytes(tick)
-
-    def release(self, data: bytes) -> None:
-        self.board.send_uart0(data)
-
-    def clock_to(self, tick: int, lines: list) -> None:
-        pass
-
-    def barrier(self, lines: list) -> None:
-        return None
-
-    def answer(self, sync, idle, last_barrier: bool = False) -> Collected:
-        return self.board.collect()
-
-    def finish(self, end_tick: int) -> None:
-        return None
 
 
 # -- the loop -----------------------------------------------------------------------------------
@@ -263,7 +123,6 @@ class Bench:
         self.wind_base = self.world.wind_ned_mps
         # The safety pilot of thesis 7.3 (hil/pilot): None unless the run involves it.
         self.pilot = pilot_session(cfg, self.world)
-        self._await_last = False    # a line edge's barrier: wait for the last barrier sent
         # What the pilot's report needs of the epochs (the fixes), kept compact.
         self._fix_t_s, self._fix_records = array("d"), array("q")
         self.pacing: LockStep | RealTime | None = None
@@ -288,7 +147,6 @@ class Bench:
         self.wall_seconds = 0.0
         #: Board start-up (s), for the summary, when whoever started the board says.
         self.startup_seconds: float | None = None
-        self._wire = _Wire(cfg.board.baud)
         self._epoch: EpochState | None = None
         fw = cfg.firmware
         self._dac_vmax_v, self._dac_voffset_v = fw.vmax_v, fw.voffset_v
@@ -322,8 +180,9 @@ class Bench:
         summary.json)."""
         board, writer = self.board, self.writer
         wall_start = self.clock.monotonic()
-        pacing = self.pacing = (LockStep(board, write_ahead=not self.faults.alters_rx) if board.lockstep
-                                else RealTime(board, self.clock, wall_start))
+        baud = self.cfg.board.baud
+        pacing = self.pacing = (LockStep(board, baud, write_ahead=not self.faults.alters_rx) if board.lockstep
+                                else RealTime(board, baud, self.clock, wall_start))
         sps, state_period = self.steps_per_s, self.state_period_steps
         dt_s = 1.0 / sps
         # Stepping several physics steps in one call is exact only while nothing in
@@ -336,15 +195,15 @@ class Bench:
             self._apply_faults(0.0, EpochState(-1, 0.0))
             if self.pilot is not None:
                 # The F2012's line is on the pin before the first fix.
-                board.send_io_lines([iop.digital_line(*PILOT_PIN, self.pilot.boot_level())],
-                                    hold=pacing.hold_lines)
-            pacing.boot(self)
+                pacing.send([iop.digital_line(*PILOT_PIN, self.pilot.boot_level())], urgent=False)
+            got = pacing.boot(self.world.adc_voltages(), self.cfg.board.boot_s)
+            if got is not None:
+                self.absorb(got)
             k = 0
             while k < self.total_steps:
                 b = self.boundary_tick(k)
                 t_s = k * dt_s
                 self.sim_ticks = writer.io_tick = b
-                pacing.wait_for(t_s)
                 if k % sps == 0:
                     self._begin_epoch(k, b, t_s)                       # 1.
                 sync = self._hand_over(k, b, t_s)                      # 2.
@@ -355,8 +214,7 @@ class Bench:
                 else:
                     crashed = self._integrate(t_s, k + 1, 1)
                     k += 1
-                got = pacing.answer(sync, self._flush_logs, self._await_last)   # 5.
-                self._await_last = False
+                got = pacing.answer(sync, self._flush_logs, k * dt_s)        # 5.
                 if got is not None:
                     # Commands from this barrier act from the next boundary on. While
                     # the board works on it, the last epoch's logs are written.
@@ -364,9 +222,7 @@ class Bench:
                 if crashed:
                     break           # into the ground: nothing after it is a flight
             self.sim_ticks = writer.io_tick = self.boundary_tick(min(k, self.total_steps))
-            got = pacing.finish(self.sim_ticks)
-            if got is not None:
-                self.absorb(got)
+            self.absorb(pacing.finish(self.sim_ticks))
             if self._epoch is not None:
                 self._end_epoch(self._epoch)
         except (BoardFailure, LinkError) as exc:
@@ -419,60 +275,52 @@ class Bench:
             self.writer.nmea(sentence)
         self.monitor.update(t_s, s[0], s[1])
         epoch.truth = self._truth_at_fix()
-        self._wire.add(data, b, ticks)
-        pacing.queue(data)
+        pacing.fix_made(data, b, ticks)
 
     # -- 2. what the board is due --------------------------------------------------------------
     def _hand_over(self, k: int, b: int, t_s: float) -> int | None:
         """Give the board what is due at boundary ``k`` (tick ``b``): the uart0 bytes that
         have arrived, the analog voltages, a reset. Returns the barrier to wait for after
         the step, or None."""
-        board, pacing, wire = self.board, self.pacing, self._wire
+        pacing = self.pacing
         assert pacing is not None       # set by run()
+        wire = pacing.wire
         lines: list = []
-        sync = None
-        urgent = False
+        sync = last = None
+        await_last = urgent = False
         # The F2012's line edges due by now go to the board at their own ticks, between
         # the uart0 bytes before and after them, each with a barrier (hil/pilot).
         edges = self.pilot.hand_over(b, t_s, self.world) if self.pilot is not None else ()
         for until, edge in (*((e.tick - 1, e) for e in edges), (b, None)):
-            for start, end in pacing.due_runs(wire, until):
+            for start, end in pacing.due_runs(until):
                 data = self.faults.to_board(t_s, wire.data[start:end])
-                pacing.release(data)
                 self.writer.uart0_rx(data)
-                pacing.clock_to(wire.ticks[end - 1], lines)
-                n = pacing.barrier(lines)
+                last = pacing.hand_run(data, wire.ticks[end - 1], lines)
                 # A sentence's end goes out at once, so that the board works on it while
                 # we integrate; the few bytes after a fix's last '*' (its checksum) may wait.
                 urgent = urgent or wire.data[end - 1] == 0x2A
-                if n is not None and wire.completes_fix(end):
+                if wire.completes_fix(end):
                     # The fix's last sentence is complete: wait for what the board makes
                     # of it. Other barriers are acknowledged in passing.
-                    sync = n
+                    sync = last
             if edge is not None:
-                pacing.clock_to(edge.tick, lines)
-                lines.append(iop.digital_line(*PILOT_PIN, edge.level))
-                n = pacing.barrier(lines)
-                if n is not None:
-                    # The board's answer to the edge (the override's DAC writes) acts from
-                    # the next boundary, as a fix's does. Earlier barriers may share this
-                    # one's count: wait for the last one sent.
-                    sync, self._await_last = n, True
-                urgent = True
-        v_due = k % self.v_period_steps == 0
-        reset_due = self.faults.board_reset_due(t_s, (k + 1) / self.steps_per_s)
-        if v_due or reset_due:
-            pacing.clock_to(b, lines)
-        if v_due:
-            lines.append(iop.voltages_line(*self.world.adc_voltages()))
-        if reset_due:
-            lines.append(iop.RESET_LINE)
+                # The board's answer to the edge (the override's DAC writes) acts from
+                # the next boundary, as a fix's does: wait for the last barrier sent.
+                last = pacing.hand_lines(edge.tick, lines, [iop.digital_line(*PILOT_PIN, edge.level)],
+                                         barrier=True)
+                await_last = urgent = True
+        new = []
+        if k % self.v_period_steps == 0:
+            new.append(iop.voltages_line(*self.world.adc_voltages()))
+        if self.faults.board_reset_due(t_s, (k + 1) / self.steps_per_s):
+            new.append(iop.RESET_LINE)
             if self._epoch is not None:
                 self._epoch.faults.append("board_reset")
+        if new:
+            pacing.hand_lines(b, lines, new)
         if lines:
-            # Lines that need no answer may wait for the next write (docs/bench.md).
-            board.send_io_lines(lines, hold=pacing.hold_lines and not urgent)
-        return sync
+            pacing.send(lines, urgent)
+        return last if await_last else sync
 
     def _steps_to_next_event(self, k: int, periodic: bool = True) -> int:
         """The next step after ``k`` at which the host has something to do (``periodic``
@@ -481,7 +329,8 @@ class Bench:
         nxt = min(self.total_steps, (k // sps + 1) * sps)
         if periodic:
             nxt = min(nxt, (k // vp + 1) * vp, (k // sp + 1) * sp)
-        due = self._wire.next_run_tick()
+        assert self.pacing is not None  # set by run()
+        due = self.pacing.wire.next_run_tick()
         if due is not None:
             nxt = min(nxt, max(k + 1, self._first_step_at(due)))
         reset_s = self.faults.next_reset_s()
@@ -562,7 +411,7 @@ class Bench:
         start = world.state, world.controls, world.copilot.loop_state
         ends = world.step_stretches(dt_s, [j - i for i, j in zip([k, *stops], stops)])
         last = world.state, world.controls
-        writer, board, pacing = self.writer, self.board, self.pacing
+        writer, pacing = self.writer, self.pacing
         assert pacing is not None       # set by run()
         commands_deg = world.commanded_angles_deg(self._dac_vmax_v, self._dac_voffset_v)
         for j, (state, controls) in zip(stops, ends):
@@ -583,9 +432,8 @@ class Bench:
                 # What _hand_over does at a boundary with only the analog update due (no
                 # pilot, no reset to come, no uart0 run before ``end``).
                 lines: list = []
-                pacing.clock_to(b, lines)
-                lines.append(iop.voltages_line(*world.adc_voltages()))
-                board.send_io_lines(lines, hold=True)
+                pacing.hand_lines(b, lines, [iop.voltages_line(*world.adc_voltages())])
+                pacing.send(lines, urgent=False)
             if j % sp == 0:
                 self._state_row(t_s, commands_deg)
         world.state, world.controls = last
@@ -820,90 +668,6 @@ class Bench:
 
 def _utc_start(start_date: str, start_utc: str) -> datetime.datetime:
     return datetime.datetime.fromisoformat(f"{start_date}T{start_utc}")
-
-
-class _Wire:
-    """The uart0 bytes on their way to the board, each with its arrival tick.
-
-    Parameters
-    ----------
-    baud : int
-        The line rate: byte ``k`` of a burst that starts at tick ``b`` has arrived at
-        :func:`hil.sensors.gps.byte_schedule`'s tick.
-    """
-
-    def __init__(self, baud: int):
-        self.baud = baud
-        self.data = b""
-        self.ticks: list[int] = []
-        self.pos = 0            # first byte not yet handed over
-        self._sorted = True     # arrival ticks non-decreasing from pos on (bisect works)
-
-    def add(self, data: bytes, start_tick: int, ticks: list | None = None) -> None:
-        """Queue a fix's bytes, the first starting at ``start_tick``, or arriving at
-        ``ticks`` if given (what is still pending stays in front)."""
-        if ticks is None:
-            ticks = byte_schedule(data, baud=self.baud, start_tick=start_tick, aclk_hz=ACLK_HZ)
-        pending = self.ticks[self.pos:]
-        # Bursts overlap only at rates too slow for a fix a second; then stay with the
-        # scan until the queue has emptied.
-        self._sorted = (self._sorted or not pending) and not (pending and ticks and pending[-1] > ticks[0])
-        self.data = self.data[self.pos:] + data
-        self.ticks = pending + ticks
-        self.pos = 0
-
-    def _arrived(self, now_tick: int) -> int:
-        """End of the bytes from ``pos`` on that have arrived by ``now_tick`` (in order)."""
-        if self._sorted:
-            return bisect.bisect_right(self.ticks, now_tick, self.pos)
-        end, ticks = self.pos, self.ticks
-        while end < len(ticks) and ticks[end] <= now_tick:
-            end += 1
-        return end
-
-    def due_runs(self, now_tick: int) -> list:
-        """Runs of bytes to hand a lock-step board at ``now_tick``: [(start, end)].
-
-        Bytes go over in runs that end just after a ``*`` (where an NMEA sentence's data
-        ends, and where the firmware acts on it) or at the end of the burst, each at the
-        arrival tick of its last byte. The board's ADC conversions thus fall between the
-        same bytes as on the wire, to the tick, at a few barriers per fix.
-        """
-        end = self._arrived(now_tick)
-        start = self.pos
-        if end == start:
-            return []
-        runs = []
-        data = self.data
-        star = data.find(b"*", start, end)
-        while star >= 0:
-            runs.append((start, star + 1))
-            start = star + 1
-            star = data.find(b"*", start, end)
-        n = len(self.ticks)
-        if end == n and start < n:
-            runs.append((start, n))
-        if runs:
-            self.pos = runs[-1][1]
-        return runs
-
-    def due_bytes(self, now_tick: int) -> list:
-        """All bytes that have arrived by ``now_tick``, as one run (a real board)."""
-        end = self._arrived(now_tick)
-        runs = [(self.pos, end)] if end > self.pos else []
-        self.pos = end
-        return runs
-
-    def completes_fix(self, end: int) -> bool:
-        """True if the run ending at ``end`` ends the last sentence queued (its ``*``)."""
-        return self.data[end - 1] == 0x2A and self.data.find(b"*", end) < 0
-
-    def next_run_tick(self) -> int | None:
-        """Arrival tick of the end of the next run :meth:`due_runs` will give."""
-        if self.pos >= len(self.ticks):
-            return None
-        star = self.data.find(b"*", self.pos)
-        return self.ticks[star] if star >= 0 else self.ticks[-1]
 
 
 def _diff(a, b):

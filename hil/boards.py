@@ -70,18 +70,30 @@ def _die_with_parent() -> None:
         _PRCTL(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
 
 
-def _find_ack(lines: list, start: int, until_sync: int) -> int | None:
-    """Index of the first ``S n t`` line from ``start`` on with ``n >= until_sync``."""
+def _ack_count(line: bytes) -> int | None:
+    """The byte count of an ``S n t`` line, or None if it is not one (such a line is
+    parsed, and refused, with the other lines)."""
+    if line[:2] != b"S ":
+        return None
+    try:
+        return int(line.split()[1])
+    except (IndexError, ValueError):
+        return None
+
+
+def _covers(count: int | None, until_sync: int | None) -> bool:
+    return count is not None and until_sync is not None and count >= until_sync
+
+
+def _nth_ack(lines: list, start: int, seen: int, n: int) -> tuple[int | None, int]:
+    """(index of the ``n``-th ack line counted from the start of ``lines``, or None; the
+    acks counted up to ``len(lines)``), resuming a count of ``seen`` acks before ``start``."""
     for i in range(start, len(lines)):
-        line = lines[i]
-        if line[:2] == b"S ":
-            try:
-                n = int(line.split()[1])
-            except (IndexError, ValueError):
-                continue    # not an ack: parsed (and refused) with the other lines
-            if n >= until_sync:
-                return i
-    return None
+        if lines[i][:2] == b"S ":
+            seen += 1
+            if seen == n:
+                return i, seen
+    return None, seen
 
 
 class BoardHandle:
@@ -115,8 +127,6 @@ class BoardHandle:
         self.hello: iop.Hello | None = None
         self._backlog: list = []   # board lines read but not yet taken by the loop
         self._io_held: list = []   # io lines kept back for the next write
-        self._barriers_sent = 0    # S lines sent, and their acks taken by the loop
-        self._acks_taken = 0
 
     # -- host -> board -------------------------------------------------------------
     def send_uart0(self, data: bytes) -> None:
@@ -137,7 +147,6 @@ class BoardHandle:
         if lines:
             if self.io_log is not None:
                 self.io_log(">", lines)
-            self._barriers_sent += sum(1 for line in lines if line[:2] == b"S ")
             self._io_held.extend(lines)
         if not hold and self._io_held:
             data = b"".join(self._io_held)
@@ -157,11 +166,13 @@ class BoardHandle:
                     self.hello = msg
         return lines
 
-    def collect(self, until_sync: int | None = None, idle=None, last_barrier: bool = False) -> Collected:
-        """Gather what the board sent; with ``until_sync``, wait for that barrier's ack
-        and take the board's lines up to it (later ones wait for the next collect).
-        ``last_barrier``: wait for the ack of the last barrier sent instead (barriers with
-        no uart0 bytes between them share a count, so the count alone cannot tell them).
+    def collect(self, until_sync: int | None = None, idle=None, acks: int | None = None,
+                log: bool = True) -> Collected:
+        """Gather what the board sent. With ``until_sync``, wait for the first ack ``S n t``
+        with ``n >= until_sync``; with ``acks``, for the ``acks``-th ack among the lines not
+        yet taken (how :class:`hil.loop.exchange.BoardExchange` names its barriers: by
+        their order, which no two share). The board's lines up to that ack are taken,
+        later ones wait for the next collect. ``log`` False: not written to io.log.
 
         ``idle``, if given, is called once before waiting: work the caller can do while
         the board is busy (it must not talk to the board).
@@ -170,36 +181,12 @@ class BoardHandle:
         pending, self._backlog = self._backlog, []
         if self.io is not None:
             pending.extend(self._read_lines(0.0))
-            deadline = None
-            searched = 0
-            while until_sync is not None:
-                if last_barrier:
-                    acks = [i for i, line in enumerate(pending) if line[:2] == b"S "]
-                    owed = self._barriers_sent - self._acks_taken
-                    at = acks[owed - 1] if owed and len(acks) >= owed else None
-                else:
-                    at = _find_ack(pending, searched, until_sync)
-                if at is not None:
-                    ack = iop.parse_board_line(pending[at].decode("ascii", "replace"))
-                    got.sync = ack if isinstance(ack, iop.SyncAck) else None
-                    pending, self._backlog = pending[:at + 1], pending[at + 1:]
-                    break
-                searched = len(pending)
-                if idle is not None:
-                    idle()
-                    idle = None
-                    pending.extend(self._read_lines(0.0))
-                    continue
-                if deadline is None:
-                    deadline = time.monotonic() + self.timeout_s
-                remaining = deadline - time.monotonic()
-                if remaining <= 0:
-                    self._backlog = pending
-                    raise BoardFailure(f"the board did not answer barrier S {until_sync} "
-                                       f"within {self.timeout_s:g} s (hung?)")
-                pending.extend(self._wait_io(remaining))
-        self._acks_taken += sum(1 for line in pending if line[:2] == b"S ")
-        if pending and self.io_log is not None:
+            if until_sync is not None or acks is not None:
+                at = self._wait_ack(pending, until_sync, acks, idle)
+                ack = iop.parse_board_line(pending[at].decode("ascii", "replace"))
+                got.sync = ack if isinstance(ack, iop.SyncAck) else None
+                pending, self._backlog = pending[:at + 1], pending[at + 1:]
+        if pending and log and self.io_log is not None:
             # Lines are logged when the loop takes them, not when they happen to be
             # read, so that io.log is the same bytes whatever the timing.
             self.io_log("<", pending)
@@ -208,6 +195,34 @@ class BoardHandle:
         # everything it sent for this barrier is already readable.
         got.tx0 = self.uart0.read(0.0)
         return got
+
+    def _wait_ack(self, pending: list, until_sync: int | None, acks: int | None, idle) -> int:
+        """Read into ``pending`` until the ack :meth:`collect` waits for is there; its index."""
+        deadline = None
+        searched = seen = 0
+        while True:
+            if acks is not None:
+                at, seen = _nth_ack(pending, searched, seen, acks)
+            else:
+                at = next((i for i in range(searched, len(pending))
+                           if _covers(_ack_count(pending[i]), until_sync)), None)
+            if at is not None:
+                return at
+            searched = len(pending)
+            if idle is not None:
+                idle()
+                idle = None
+                pending.extend(self._read_lines(0.0))
+                continue
+            if deadline is None:
+                deadline = time.monotonic() + self.timeout_s
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                self._backlog = pending
+                what = f"S {until_sync}" if acks is None else f"number {acks} from now"
+                raise BoardFailure(f"the board did not answer barrier {what} "
+                                   f"within {self.timeout_s:g} s (hung?)")
+            pending.extend(self._wait_io(remaining))
 
     def _wait_io(self, timeout_s: float) -> list:
         """Wait up to ``timeout_s`` (at most 0.5 s) for board lines; see :meth:`_read_lines`."""
@@ -233,7 +248,6 @@ class BoardHandle:
         at = next(i for i, line in enumerate(pending) if line[:2] == b"H "
                   and isinstance(iop.parse_board_line(line.decode("ascii", "replace")), iop.Hello))
         self._backlog.extend(pending[at + 1:])
-        self._acks_taken += sum(1 for line in pending[:at + 1] if line[:2] == b"S ")
         if self.io_log is not None:
             self.io_log("<", pending[:at + 1])
         return self.hello
@@ -353,9 +367,7 @@ class EmulatedBoard(BoardHandle):
     def renew(self) -> None:
         """Make this process a new board for another run (``N``); its hello is waited for
         by :meth:`become_ready`, as a freshly started board's is. Only after a run that
-        ended cleanly. The acks of barriers the run did not wait for (barriers with no
-        uart0 bytes between them share a count) are taken first, unlogged: they are the
-        old board's, and must not reach the next run.
+        ended cleanly (whose exchange took every ack it was owed).
 
         Raises
         ------
@@ -364,8 +376,6 @@ class EmulatedBoard(BoardHandle):
         """
         assert self.io is not None      # an emulated board always has its io link
         self.io_log = None
-        if self._barriers_sent > self._acks_taken:
-            self.collect(until_sync=0, last_barrier=True)
         self.io.write(iop.NEW_BOARD_LINE)
         self._new_exchange()
 

@@ -6,7 +6,7 @@ only once all of it has arrived.
 """
 import random
 
-from hil.bench import _Wire
+from hil.loop.wire import Wire
 from hil.sensors.gps import ACLK_HZ, byte_schedule
 
 
@@ -34,7 +34,7 @@ def test_runs_match_the_byte_by_byte_rule():
     rng = random.Random(7)
     for trial in range(300):
         baud = rng.choice([300, 1200, 9600, 115200])     # slow rates: bursts overlap
-        wire = _Wire(baud)
+        wire = Wire(baud)
         data, ticks, pos = b"", [], 0
         tick = 0
         for second in range(4):
@@ -53,7 +53,7 @@ def test_runs_match_the_byte_by_byte_rule():
 
 
 def test_a_real_board_gets_every_byte_that_has_arrived():
-    wire = _Wire(9600)
+    wire = Wire(9600)
     burst = b"$GPGGA,1*00\r\n$GPVTG,2*00\r\n"
     wire.add(burst, 0)
     ticks = byte_schedule(burst, baud=9600)

@@ -1,0 +1,2 @@
+"""The closed loop's parts: the board exchange and its two pacing strategies
+(docs/architecture.md)."""
