@@ -37,6 +37,7 @@ from hil.envelope import EnvelopeMonitor
 from hil.link import LinkError
 from hil.link import io_protocol as iop
 from hil.loop.pacing import LockStep, RealTime
+from hil.loop.schedule import AtStep, AtTick, Every, Schedule, StepClock
 from hil.pilot import PILOT_PIN, pilot_session
 from hil.report.summary import FlightResult, PatternStats, build_summary
 from hil.report.writer import EpochRow
@@ -95,6 +96,7 @@ class Bench:
         self.progress = progress
         sc, fw = cfg.scenario, cfg.firmware
         self.steps_per_s, self.total_steps = flight_steps(sc)
+        self.step_clock = StepClock(self.steps_per_s)
         self.world = World(cfg, rng=np.random.default_rng([sc.seed, 201]), n_steps=self.total_steps)
         self.frame = LocalFrame(sc.origin_lat_deg, sc.origin_lon_deg, 0.0)
         self.gps_base = gps_config(cfg)
@@ -158,22 +160,20 @@ class Bench:
         return src
 
     def boundary_tick(self, k: int) -> int:
-        """ACLK tick of physics step boundary ``k``, to the nearest tick.
+        """ACLK tick of physics step boundary ``k`` (:meth:`hil.loop.schedule.StepClock.tick`)."""
+        return self.step_clock.tick(k)
 
-        Physics steps are exactly ``dt_s``; a second is exactly 32768 ticks, so the
-        rounding never accumulates (each boundary is within half a tick of its time).
-        """
-        sps = self.steps_per_s
-        return (2 * k * ACLK_HZ + sps) // (2 * sps)
-
-    def _first_step_at(self, tick: int) -> int:
-        """The first step whose boundary tick is at or after ``tick``."""
-        k = -(-tick * self.steps_per_s // ACLK_HZ)
-        while k > 0 and self.boundary_tick(k - 1) >= tick:
-            k -= 1
-        while self.boundary_tick(k) < tick:
-            k += 1
-        return k
+    def _schedule(self, pacing) -> Schedule:
+        """The run's sources and when each is next due (hil/loop/schedule.py)."""
+        clock, sps, faults, pilot = self.step_clock, self.steps_per_s, self.faults, self.pilot
+        active: list = [Every(sps), AtTick(lambda k: pacing.wire.next_run_tick(), clock)]
+        if faults.next_reset_s() is not None:
+            active.append(AtStep(lambda k: _step_of(faults.next_reset_s(), sps)))
+        if pilot is not None:
+            active.append(AtTick(lambda k: pilot.next_tick(clock.tick(k), k / sps), clock))
+        passive = [Every(self.v_period_steps), Every(self.state_period_steps)]
+        return Schedule(self.total_steps, active, passive,
+                        all_active=lambda: pilot is not None or faults.next_reset_s() is not None)
 
     def run(self) -> FlightResult:
         """Fly the scenario; returns what it produced (the summary is also written to
@@ -183,8 +183,8 @@ class Bench:
         baud = self.cfg.board.baud
         pacing = self.pacing = (LockStep(board, baud, write_ahead=not self.faults.alters_rx) if board.lockstep
                                 else RealTime(board, baud, self.clock, wall_start))
-        sps, state_period = self.steps_per_s, self.state_period_steps
-        dt_s = 1.0 / sps
+        dt_s = 1.0 / self.steps_per_s
+        schedule = self._schedule(pacing)
         # Stepping several physics steps in one call is exact only while nothing in
         # between needs the host: a lock-step board, no per-step wind or GPS history.
         batch = pacing.batch and not self.faults.varies_wind and not self.gps_observe
@@ -201,20 +201,12 @@ class Bench:
                 self.absorb(got)
             k = 0
             while k < self.total_steps:
-                b = self.boundary_tick(k)
-                t_s = k * dt_s
-                self.sim_ticks = writer.io_tick = b
-                if k % sps == 0:
-                    self._begin_epoch(k, b, t_s)                       # 1.
-                sync = self._hand_over(k, b, t_s)                      # 2.
-                if k % state_period == 0:
-                    self._state_row(t_s)                               # 3.
-                if batch and sync is None:
-                    k, crashed = self._fly(k)                          # 4.
-                else:
-                    crashed = self._integrate(t_s, k + 1, 1)
-                    k += 1
-                got = pacing.answer(sync, self._flush_logs, k * dt_s)        # 5.
+                sync = self._stop(k)                                   # 1.-3.
+                # Nothing is due before ``end`` but the passive ``stops``; a step whose
+                # barrier is awaited ends at the next boundary (its answer acts there).
+                end, stops = schedule.stretch(k) if batch and sync is None else (k + 1, [])
+                k, crashed = self._fly(k, end, stops)                 # 4.
+                got = pacing.answer(sync, self._flush_logs, k * dt_s)  # 5.
                 if got is not None:
                     # Commands from this barrier act from the next boundary on. While
                     # the board works on it, the last epoch's logs are written.
@@ -246,6 +238,19 @@ class Bench:
             writer.flush()
             writer.write_summary(self.summary(complete=self.error is None))
         return self.result(complete=True)
+
+    def _stop(self, k: int) -> int | None:
+        """At boundary ``k``, do what is due: the GPS epoch, the hand-over, the states
+        row. Returns the barrier to wait for after the step, or None."""
+        b = self.boundary_tick(k)
+        t_s = k / self.steps_per_s
+        self.sim_ticks = self.writer.io_tick = b
+        if k % self.steps_per_s == 0:
+            self._begin_epoch(k, b, t_s)
+        sync = self._hand_over(k, b, t_s)
+        if k % self.state_period_steps == 0:
+            self._state_row(t_s)
+        return sync
 
     # -- 1. the GPS epoch --------------------------------------------------------------------
     def _begin_epoch(self, k: int, b: int, t_s: float) -> None:
@@ -322,35 +327,14 @@ class Bench:
             pacing.send(lines, urgent)
         return last if await_last else sync
 
-    def _steps_to_next_event(self, k: int, periodic: bool = True) -> int:
-        """The next step after ``k`` at which the host has something to do (``periodic``
-        False: not counting the analog updates and the states rows)."""
-        vp, sp, sps = self.v_period_steps, self.state_period_steps, self.steps_per_s
-        nxt = min(self.total_steps, (k // sps + 1) * sps)
-        if periodic:
-            nxt = min(nxt, (k // vp + 1) * vp, (k // sp + 1) * sp)
-        assert self.pacing is not None  # set by run()
-        due = self.pacing.wire.next_run_tick()
-        if due is not None:
-            nxt = min(nxt, max(k + 1, self._first_step_at(due)))
-        reset_s = self.faults.next_reset_s()
-        if reset_s is not None:
-            nxt = min(nxt, max(k + 1, int(reset_s * sps)))
-        if self.pilot is not None:
-            pilot_tick = self.pilot.next_tick(self.boundary_tick(k), k / sps)
-            if pilot_tick is not None:
-                nxt = min(nxt, max(k + 1, self._first_step_at(pilot_tick)))
-        return nxt
-
     # -- 3. the states log ----------------------------------------------------------------------
-    def _state_row(self, t_s: float, commands_deg: tuple[float, float] | None = None) -> None:
+    def _state_row(self, t_s: float) -> None:
         """Buffer one states.csv row; latitude and longitude are added per epoch, in one
-        vectorised conversion (see :meth:`_flush_states`). ``commands_deg``: the pitch
-        and bank commands of the DAC outputs, if known (they hold over a stretch)."""
+        vectorised conversion (see :meth:`_flush_states`)."""
         w = self.world
         s = w.state
         out = w.outputs()
-        pitch_cmd, roll_cmd = commands_deg or w.commanded_angles_deg(self._dac_vmax_v, self._dac_voffset_v)
+        pitch_cmd, roll_cmd = w.commanded_angles_deg(self._dac_vmax_v, self._dac_voffset_v)
         deg = math.degrees
         c = w.controls
         self._states_pending.append((
@@ -387,33 +371,22 @@ class Bench:
                                 zip(rows, np.atleast_1d(lat).tolist(), np.atleast_1d(lon).tolist())])
 
     # -- 4. the airframe ---------------------------------------------------------------------------
-    def _fly(self, k: int) -> tuple[int, bool]:
-        """Integrate from boundary ``k`` (batched) to the next one at which the board may
-        answer or something else than an analog update or a states row is due; returns
-        that boundary, or the one where the aircraft reached the ground, and whether it
-        did.
+    def _fly(self, k: int, end: int, stops: list[int]) -> tuple[int, bool]:
+        """Integrate from boundary ``k`` to ``end``, stopping at the passive ``stops`` on
+        the way; returns the boundary reached (``end``, or the one where the aircraft
+        reached the ground) and whether it did.
 
-        The analog updates and states rows on the way do not split the integration: one
-        kernel call gives the state at each of their boundaries, where the voltages and
-        the row are then taken, and the envelope checked, as if each stretch had been a
-        call of its own (same bits, same lines, same ticks, same order)."""
+        One kernel call gives the state at each stop, where what is due is then done,
+        and the envelope checked, as if each stretch had been a call of its own (same
+        bits, same lines, same ticks, same order)."""
         dt_s = 1.0 / self.steps_per_s
-        if self.pilot is not None or self.faults.next_reset_s() is not None:
-            end = self._steps_to_next_event(k)
-            return end, self._integrate(k * dt_s, end, end - k)
-        end = self._steps_to_next_event(k, periodic=False)
-        vp, sp = self.v_period_steps, self.state_period_steps
-        stops = sorted({*range((k // vp + 1) * vp, end, vp), *range((k // sp + 1) * sp, end, sp)})
         if not stops:
             return end, self._integrate(k * dt_s, end, end - k)
-        stops.append(end)
+        stops = [*stops, end]
         world = self.world
         start = world.state, world.controls, world.copilot.loop_state
         ends = world.step_stretches(dt_s, [j - i for i, j in zip([k, *stops], stops)])
         last = world.state, world.controls
-        writer, pacing = self.writer, self.pacing
-        assert pacing is not None       # set by run()
-        commands_deg = world.commanded_angles_deg(self._dac_vmax_v, self._dac_voffset_v)
         for j, (state, controls) in zip(stops, ends):
             world.state, world.controls = state, controls
             if self._reached_ground(j):
@@ -425,17 +398,7 @@ class Bench:
                 return j, True
             if j == end:
                 break
-            b = self.boundary_tick(j)
-            t_s = j * dt_s
-            self.sim_ticks = writer.io_tick = b
-            if j % vp == 0:
-                # What _hand_over does at a boundary with only the analog update due (no
-                # pilot, no reset to come, no uart0 run before ``end``).
-                lines: list = []
-                pacing.hand_lines(b, lines, [iop.voltages_line(*world.adc_voltages())])
-                pacing.send(lines, urgent=False)
-            if j % sp == 0:
-                self._state_row(t_s, commands_deg)
+            self._stop(j)       # only passive sources are due here
         world.state, world.controls = last
         return end, False
 
@@ -668,6 +631,11 @@ class Bench:
 
 def _utc_start(start_date: str, start_utc: str) -> datetime.datetime:
     return datetime.datetime.fromisoformat(f"{start_date}T{start_utc}")
+
+
+def _step_of(t_s: float | None, steps_per_s: int) -> int | None:
+    """The step in which ``t_s`` falls (None for None)."""
+    return None if t_s is None else int(t_s * steps_per_s)
 
 
 def _diff(a, b):

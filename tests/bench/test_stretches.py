@@ -7,8 +7,8 @@ import shutil
 
 import pytest
 
-from hil import bench
 from hil.config import load_config
+from hil.loop.schedule import Schedule
 from hil.runner import run_bench
 from hil.world import World
 
@@ -22,10 +22,9 @@ HTML_WALL = re.compile(rb'<tr><td>(wall-clock time|real-time factor|board start-
 
 
 def stretch_by_stretch(self, k):
-    """The loop's step 4 as one kernel call per stretch: to the next analog update,
-    states row or anything else due."""
-    end = self._steps_to_next_event(k)
-    return end, self._integrate(k / self.steps_per_s, end, end - k)
+    """The loop's step 4 as one kernel call per stretch: every source active, so the
+    loop stops at the next analog update, states row or anything else due."""
+    return min(self.total_steps, self._next(self.active + self.passive, k)), []
 
 
 def files(run_dir):
@@ -61,7 +60,7 @@ def test_one_call_through_the_periodic_boundaries_gives_the_same_files(tmp_path,
     monkeypatch.setattr(World, "step_stretches", lambda w, dt_s, counts: calls.append(len(counts)) or real(w, dt_s, counts))
     merged = flown(tmp_path, sets)
     assert calls and max(calls) >= 3        # several boundaries in one call
-    monkeypatch.setattr(bench.Bench, "_fly", stretch_by_stretch)
+    monkeypatch.setattr(Schedule, "stretch", stretch_by_stretch)
     split = flown(tmp_path, sets)
     assert merged.keys() == split.keys() and "states.csv" in merged and "io.log" in merged
     for name in merged:

@@ -1,0 +1,120 @@
+"""When each host source is next due, on one clock of ACLK ticks.
+
+The loop stops only at physics step boundaries (``dt_s`` apart; a second is exactly
+32768 ticks, so boundary ``k`` is within half a tick of its time). Each source says at
+which boundary it next has something to do:
+
+* GPS epochs, on each whole second (a fix and its bytes);
+* the uart0 wire, when the next run of bytes has arrived (:class:`hil.loop.wire.Wire`);
+* the safety pilot's line edges, switch changes and RC frames (hil/pilot);
+* scheduled board resets (hil/faults.py);
+* analog ``V`` updates and states rows, every so many steps.
+
+The last two only read the state: the airframe can be integrated through them in one
+kernel call, which gives the state at each of their boundaries (their "stops"). So
+the loop integrates from a boundary to the earliest boundary at which an *active*
+source is due, stopping on the way for the passive ones; with a pilot or a reset still to
+come every source is active (the pilot moves the sticks and samples its window at every
+boundary the loop stops at; a reset is checked at each), and so the loop stops at each.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+from hil.sensors.gps import ACLK_HZ
+
+
+@dataclass(frozen=True)
+class StepClock:
+    """Physics step boundaries and ACLK ticks.
+
+    Parameters
+    ----------
+    steps_per_s : int
+        Steps per second (``1 / dt_s``, whole).
+    """
+    steps_per_s: int
+
+    def tick(self, k: int) -> int:
+        """ACLK tick of boundary ``k``, to the nearest tick (the rounding never
+        accumulates: each boundary is within half a tick of its time)."""
+        sps = self.steps_per_s
+        return (2 * k * ACLK_HZ + sps) // (2 * sps)
+
+    def first_step_at(self, tick: int) -> int:
+        """The first boundary whose tick is at or after ``tick``."""
+        k = -(-tick * self.steps_per_s // ACLK_HZ)
+        while k > 0 and self.tick(k - 1) >= tick:
+            k -= 1
+        while self.tick(k) < tick:
+            k += 1
+        return k
+
+
+@dataclass(frozen=True)
+class Every:
+    """A source due every ``period_steps`` boundaries (from boundary 0)."""
+    period_steps: int
+
+    def due(self, k: int) -> bool:
+        return k % self.period_steps == 0
+
+    def next_step(self, k: int) -> int:
+        """The first boundary after ``k`` at which it is due."""
+        return (k // self.period_steps + 1) * self.period_steps
+
+
+@dataclass(frozen=True)
+class AtTick:
+    """A source that says the tick it is next due at (None: never again); due at the
+    first boundary at or after that tick, but never before the next one."""
+    next_tick: Callable[[int], int | None]
+    clock: StepClock
+
+    def next_step(self, k: int) -> int | None:
+        tick = self.next_tick(k)
+        return None if tick is None else max(k + 1, self.clock.first_step_at(tick))
+
+
+@dataclass(frozen=True)
+class AtStep:
+    """A source that says the boundary it is next due at (None: never again)."""
+    next_at: Callable[[int], int | None]
+
+    def next_step(self, k: int) -> int | None:
+        step = self.next_at(k)
+        return None if step is None else max(k + 1, step)
+
+
+class Schedule:
+    """The sources of one run and the stretches they leave the airframe.
+
+    Parameters
+    ----------
+    total_steps : int
+        The flight's last boundary.
+    active : list
+        Sources with ``next_step(k)`` whose action may change what the airframe feels.
+    passive : list of Every
+        Sources that only read the state at their boundaries.
+    all_active : callable
+        ``all_active()`` True while every stop must be a full one (see the module docstring).
+    """
+
+    def __init__(self, total_steps: int, active: list, passive: list, all_active: Callable[[], bool]):
+        self.total_steps = total_steps
+        self.active, self.passive = active, passive
+        self.all_active = all_active
+
+    def _next(self, sources: list, k: int) -> int:
+        steps = (s.next_step(k) for s in sources)
+        return min((s for s in steps if s is not None), default=self.total_steps)
+
+    def stretch(self, k: int) -> tuple[int, list[int]]:
+        """From boundary ``k``: the boundary to integrate to, and the passive stops before it."""
+        if self.all_active():
+            return min(self.total_steps, self._next(self.active + self.passive, k)), []
+        end = min(self.total_steps, self._next(self.active, k))
+        stops = sorted({j for p in self.passive for j in range(p.next_step(k), end, p.period_steps)})
+        return end, stops
