@@ -22,10 +22,8 @@ from __future__ import annotations
 
 import dataclasses
 import datetime
-import hashlib
 import math
 import time
-from array import array
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -37,12 +35,12 @@ from hil.envelope import EnvelopeMonitor
 from hil.link import LinkError
 from hil.link import io_protocol as iop
 from hil.loop.pacing import LockStep, RealTime
+from hil.loop.recorder import EpochRecorder
 from hil.loop.schedule import AtStep, AtTick, Every, Schedule, StepClock
 from hil.pilot import PILOT_PIN, pilot_session
-from hil.report.summary import FlightResult, PatternStats, build_summary
+from hil.report.summary import FlightResult, build_summary
 from hil.report.writer import EpochRow
 from hil.sensors.gps import ACLK_HZ, GpsReceiver
-from hil.telemetry import Calibration, TelemetryDecoder
 from hil.world import World
 
 
@@ -61,10 +59,6 @@ class EpochState:
     gps: object = None
     faults: list = field(default_factory=list)
     truth: dict = field(default_factory=dict)
-
-
-#: Wall-clock seconds at least between two interim summaries (every 10 epochs otherwise).
-INTERIM_SUMMARY_S = 1.0
 
 
 # -- the loop -----------------------------------------------------------------------------------
@@ -114,7 +108,6 @@ class Bench:
         self.waypoints = [list(w) for w in self.monitor.waypoints_ne_m]
         self.waypoints_lat_lon = [list(self.frame.ned_to_geodetic(n, e, 0.0)[:2])
                                   for n, e in self.monitor.waypoints_ne_m]
-        self.decoder = TelemetryDecoder(framing=fw.framing)
         self.n_epochs = math.ceil(self.total_steps / self.steps_per_s)
         # The config guarantees the update and log rates divide the step rate.
         self.v_period_steps = round(self.steps_per_s / cfg.ir.update_hz)
@@ -125,33 +118,30 @@ class Bench:
         self.wind_base = self.world.wind_ned_mps
         # The safety pilot of thesis 7.3 (hil/pilot): None unless the run involves it.
         self.pilot = pilot_session(cfg, self.world)
-        # What the pilot's report needs of the epochs (the fixes), kept compact.
-        self._fix_t_s, self._fix_records = array("d"), array("q")
         self.pacing: LockStep | RealTime | None = None
-        self.stats = PatternStats(len(self.monitor.waypoints_ne_m) - 1)
-        self.epochs_done = 0
-        #: The row of the last epoch ended (for hooks called after each epoch); earlier
-        #: rows are in epochs.csv only.
-        self.last_epoch_row: EpochRow | None = None
-        self.findings: list[dict] = []
-        self._open_findings: dict = {}
-        self._epoch_findings = 0
-        self.tx_hash = hashlib.sha256()
-        self.telemetry_records = 0
-        self._current_epoch_tlm: list = []
-        self._states_pending: list[tuple] = []
-        self._logs_due = False
-        self._interim_at = -math.inf    # wall clock of the last interim summary
-        self.calibrations: list[dict] = []
-        self.no_tlm_epochs = 0
+        self.recorder = EpochRecorder(cfg, writer, self.world, self.monitor, self.frame, self.pilot,
+                                      board.io is not None, clock)
         self.sim_ticks = 0
         self.error: str | None = None
         self.wall_seconds = 0.0
         #: Board start-up (s), for the summary, when whoever started the board says.
         self.startup_seconds: float | None = None
         self._epoch: EpochState | None = None
-        fw = cfg.firmware
         self._dac_vmax_v, self._dac_voffset_v = fw.vmax_v, fw.voffset_v
+
+    # What hooks called after each epoch read (hil/groundstation/session.py).
+    @property
+    def epochs_done(self) -> int:
+        return self.recorder.epochs_done
+
+    @property
+    def last_epoch_row(self) -> EpochRow | None:
+        """The row of the last epoch ended; earlier rows are in epochs.csv only."""
+        return self.recorder.last_epoch_row
+
+    @property
+    def findings(self) -> list[dict]:
+        return self.recorder.findings.entries
 
     def _command_source(self) -> str:
         src = self.cfg.board.command_source
@@ -234,7 +224,7 @@ class Bench:
             raise
         finally:
             self.wall_seconds = self.clock.monotonic() - wall_start
-            self._flush_states()
+            self.recorder.states.flush()
             writer.flush()
             writer.write_summary(self.summary(complete=self.error is None))
         return self.result(complete=True)
@@ -249,7 +239,7 @@ class Bench:
             self._begin_epoch(k, b, t_s)
         sync = self._hand_over(k, b, t_s)
         if k % self.state_period_steps == 0:
-            self._state_row(t_s)
+            self.recorder.states.add(t_s)
         return sync
 
     # -- 1. the GPS epoch --------------------------------------------------------------------
@@ -279,7 +269,7 @@ class Bench:
         for sentence in gps_epoch.sentences:
             self.writer.nmea(sentence)
         self.monitor.update(t_s, s[0], s[1])
-        epoch.truth = self._truth_at_fix()
+        epoch.truth = self.recorder.truth_at_fix()
         pacing.fix_made(data, b, ticks)
 
     # -- 2. what the board is due --------------------------------------------------------------
@@ -327,48 +317,13 @@ class Bench:
             pacing.send(lines, urgent)
         return last if await_last else sync
 
-    # -- 3. the states log ----------------------------------------------------------------------
-    def _state_row(self, t_s: float) -> None:
-        """Buffer one states.csv row; latitude and longitude are added per epoch, in one
-        vectorised conversion (see :meth:`_flush_states`)."""
-        w = self.world
-        s = w.state
-        out = w.outputs()
-        pitch_cmd, roll_cmd = w.commanded_angles_deg(self._dac_vmax_v, self._dac_voffset_v)
-        deg = math.degrees
-        c = w.controls
-        self._states_pending.append((
-            t_s, s[0], s[1], w.alt_msl_m(), deg(s[3]), deg(s[4]), deg(s[5]),
-            deg(out.course_rad) % 360.0, out.airspeed_mps, deg(out.alpha_rad), deg(out.beta_rad),
-            s[9], s[10], s[11], deg(c[0]), deg(c[1]), pitch_cmd, roll_cmd, s[2]))
-
+    # -- 3. the logs ------------------------------------------------------------------------------
     def _flush_logs(self) -> None:
-        """Write the states rows logged so far (the costly part of logging: derived
-        outputs, geodetic conversion, CSV text) and, every 10 epochs (at most once a
-        wall-clock second), the interim summary. Runs while the board works on the next fix's answer, or at the latest
-        at the next epoch's end; epochs.csv and the captures are flushed at each
-        epoch's end."""
-        if not self._logs_due:
-            return
-        self._logs_due = False
-        self._flush_states()
-        self.writer.flush_states()
-        if self.epochs_done % 10 == 0:
-            now = self.clock.monotonic()
-            # For a reader watching the run, or one that is killed: at most once a
-            # second of wall clock (a file replaced costs more than ten epochs' logs).
-            if now - self._interim_at >= INTERIM_SUMMARY_S:
-                self._interim_at = now
-                self.writer.write_summary(self.summary(complete=False))
+        """The logs of the epoch so far, while the board works (hil/loop/recorder.py)."""
+        self.recorder.flush_logs(self._interim)
 
-    def _flush_states(self) -> None:
-        rows, self._states_pending = self._states_pending, []
-        if not rows:
-            return
-        lat, lon, _ = self.frame.flat_earth_to_geodetic(
-            np.array([r[1] for r in rows]), np.array([r[2] for r in rows]), np.array([r[-1] for r in rows]))
-        self.writer.state_rows([r[:-1] + (la, lo) for r, la, lo in
-                                zip(rows, np.atleast_1d(lat).tolist(), np.atleast_1d(lon).tolist())])
+    def _interim(self) -> dict:
+        return self.summary(complete=False)
 
     # -- 4. the airframe ---------------------------------------------------------------------------
     def _fly(self, k: int, end: int, stops: list[int]) -> tuple[int, bool]:
@@ -456,19 +411,13 @@ class Bench:
             elif isinstance(msg, iop.PortChange):
                 dac.feed_p5(msg.p5out)
             elif isinstance(msg, iop.BoardFinding):
-                self._finding(t_s, msg.text)
+                self.recorder.findings.add(t_s, msg.text)
             elif isinstance(msg, iop.BoardError):
                 raise BoardFailure(f"the board rejected a host line: {msg.text}")
         if got.tx0:
             data = self.faults.from_board(t_s, got.tx0)
             self.writer.uart0_tx(data)
-            self.tx_hash.update(data)
-            for rec in self.decoder.feed(data):
-                if isinstance(rec, Calibration):
-                    self.calibrations.append({"t_s": round(t_s, 3), "vmax_code": rec.vmax_code})
-                    continue
-                self.telemetry_records += 1
-                self._current_epoch_tlm.append(rec)
+            for rec in self.recorder.downlink.feed(t_s, data):
                 if self.command_source == "telemetry":
                     self._commands_from_telemetry(rec)
 
@@ -484,21 +433,6 @@ class Bench:
         pp, pm = split(rec.pitch_cmd_deg)
         bp, bm = split(rec.roll_cmd_deg)
         self.world.dac_override_v = (pp, bp, pm, bm)
-
-    def _finding(self, t_s: float, text: str) -> None:
-        kind, _, where = text.partition(" in ")
-        self._epoch_findings += 1
-        t = round(t_s, 3)
-        entry = self._open_findings.get((kind, where))
-        # Once it starts, the firmware repeats the same undefined operation at every fix:
-        # one entry per run of fixes in a row, with its count and the time of the last.
-        if entry is not None and t_s - entry["last_t_s"] <= 1.5:
-            entry["count"] += 1
-            entry["last_t_s"] = t
-            return
-        entry = {"t_s": t, "kind": kind, "where": where, "count": 1, "last_t_s": t}
-        self.findings.append(entry)
-        self._open_findings[(kind, where)] = entry
 
     # -- faults ------------------------------------------------------------------------------
     def _apply_faults(self, t_s: float, epoch: EpochState) -> None:
@@ -527,102 +461,30 @@ class Bench:
             leap_second_s=fx.get("leap_second_s", gps.leap_second_s))
 
     # -- the epoch's row -----------------------------------------------------------------------
-    def _truth_at_fix(self) -> dict:
-        """The epoch row's truth columns, taken at the fix instant."""
-        w, mon = self.world, self.monitor
-        s = w.state
-        out = w.outputs()
-        return {
-            "waypoint_index": mon.index,
-            "cross_track_m": mon.cross_track_m(s[0], s[1]),
-            "path_distance_m": mon.path_distance_m(s[0], s[1]),
-            "course_desired_deg": math.degrees(mon.desired_course_rad(s[0], s[1])) % 360.0,
-            "alt_desired_m": self.cfg.firmware.h_d_m,
-            "north_m": s[0], "east_m": s[1], "course_deg": math.degrees(out.course_rad) % 360.0,
-            "alt_msl_m": w.alt_msl_m(), "phi_deg": math.degrees(s[3]),
-            "theta_deg": math.degrees(s[4]),
-        }
-
     def _end_epoch(self, epoch: EpochState) -> None:
-        """Write the epoch's row: truth at the fix, then what the board answered to it."""
-        tlm = self._current_epoch_tlm
-        self._current_epoch_tlm = []
-        findings, self._epoch_findings = self._epoch_findings, 0
-        last = tlm[-1] if tlm else None
-        pitch_dac, roll_dac = self.world.commanded_angles_deg(self._dac_vmax_v, self._dac_voffset_v)
-        # While the pilot has the line low, a silent downlink is what thesis 7.3 asks for.
-        silence_ok = self.pilot is not None and self.pilot.line_low_between(epoch.t_s, epoch.t_s + 1.0)
-        if epoch.fix_sent and not tlm and not silence_ok:
-            self.no_tlm_epochs += 1
-        elif tlm:
-            self.no_tlm_epochs = 0
-        g = epoch.gps
-        io = self.board.io is not None
-        answer = {}
-        if last is not None:
-            answer = {
-                "pitch_cmd_tlm_deg": last.pitch_cmd_deg, "roll_cmd_tlm_deg": last.roll_cmd_deg,
-                "tlm_lat_deg": last.lat_deg, "tlm_lon_deg": last.lon_deg,
-                "tlm_alt_msl_m": last.alt_msl_m, "tlm_course_deg": last.course_deg,
-                "tlm_ground_speed_kmh": last.ground_speed_kmh, "tlm_ir_roll_code": last.ir_roll_code,
-                "tlm_ir_pitch_code": last.ir_pitch_code, "tlm_ir_yaw_code": last.ir_yaw_code,
-                "tlm_pressure_code": last.pressure_code, "tlm_gps_time": last.gps_time,
-            }
-            if io:
-                answer["dac_minus_tlm_pitch_deg"] = _diff(pitch_dac, last.pitch_cmd_deg)
-                answer["dac_minus_tlm_roll_deg"] = _diff(roll_dac, last.roll_cmd_deg)
-        row = EpochRow(
-            t_s=epoch.t_s, fix_sent=int(epoch.fix_sent),
-            gps_lat_deg=getattr(g, "lat_deg", None), gps_lon_deg=getattr(g, "lon_deg", None),
-            gps_alt_msl_m=getattr(g, "alt_msl_m", None), gps_course_deg=getattr(g, "course_deg", None),
-            gps_speed_kmh=getattr(g, "speed_kmh", None), **epoch.truth,
-            pitch_cmd_dac_deg=pitch_dac if io else None, roll_cmd_dac_deg=roll_dac if io else None,
-            tlm_records=len(tlm), faults=";".join(epoch.faults), findings=findings, **answer,
-            **(self.pilot.epoch_columns(epoch.t_s) if self.pilot is not None else {}))
-        self.epochs_done += 1
-        self.last_epoch_row = row
-        if self.pilot is not None and row.fix_sent:
-            self._fix_t_s.append(row.t_s)
-            self._fix_records.append(row.tlm_records)
-        self.stats.add(row, self.monitor.switches)
-        self._flush_logs()      # anything the last epoch left (a fix without an answer)
-        self.writer.epoch_row(row)
-        self.writer.flush()
-        self._logs_due = True
-        if self.no_tlm_epochs >= self.cfg.board.no_telemetry_timeout_epochs:
-            raise BoardFailure(f"no telemetry record for {self.no_tlm_epochs} fixes in a row")
+        """The epoch's row; a board silent for too many fixes ends the run."""
+        self.recorder.end_epoch(epoch, self._interim)
+        done = self.recorder.no_tlm_epochs
+        if done >= self.cfg.board.no_telemetry_timeout_epochs:
+            raise BoardFailure(f"no telemetry record for {done} fixes in a row")
         if self.progress is not None:
             self.progress(epoch.index + 1, self.n_epochs)
 
     # -- the result ----------------------------------------------------------------------------
     def result(self, complete: bool) -> FlightResult:
         """What the flight has produced so far (``complete``: it reached its end)."""
-        cfg, dec = self.cfg, self.decoder.counters
-        sc = cfg.scenario
-        return FlightResult(
-            scenario=sc.name, complete=complete, error=self.error,
+        cfg = self.cfg
+        return self.recorder.result(
+            complete, error=self.error,
             board={"kind": cfg.board.kind, "lockstep": self.board.lockstep,
                    "command_source": self.command_source, "pid": self.board.pid},
-            sim_ticks=self.sim_ticks, wall_seconds=self.wall_seconds, epochs=self.epochs_done,
-            start_utc_iso=f"{sc.start_date}T{sc.start_utc}Z", waypoints=self.waypoints,
-            waypoints_lat_lon=self.waypoints_lat_lon, h_d_m=cfg.firmware.h_d_m,
-            waypoint_switches=list(self.monitor.switches), stats=self.stats,
-            telemetry_records=self.telemetry_records, telemetry_errors=dec.rejected_spans,
-            telemetry_resyncs=dec.resyncs, calibration_packets=list(self.calibrations),
-            firmware_findings=list(self.findings), faults_injected=self.faults.injected,
-            uart0_tx_sha256=self.tx_hash.hexdigest(),
+            sim_ticks=self.sim_ticks, wall_seconds=self.wall_seconds,
+            waypoints=self.waypoints, waypoints_lat_lon=self.waypoints_lat_lon,
+            faults_injected=self.faults.injected,
             lateness_s=self.pacing.lateness_s if self.pacing is not None else (),
             startup_seconds=self.startup_seconds,
             capture=self.capture.summary() if self.capture is not None else None,
-            pilot_override=self._pilot_override(),
             crashed_at_s=self.envelope.crashed_at_s, envelope_exceedances=self.envelope.exceedances)
-
-    def _pilot_override(self) -> dict | None:
-        """The safety pilot's report, from the fixes kept for it."""
-        if self.pilot is None:
-            return None
-        fixes = [{"t_s": t, "fix_sent": 1, "tlm_records": n} for t, n in zip(self._fix_t_s, self._fix_records)]
-        return self.pilot.summary(fixes)
 
     def summary(self, complete: bool) -> dict:
         """summary.json of the flight so far."""
@@ -636,9 +498,3 @@ def _utc_start(start_date: str, start_utc: str) -> datetime.datetime:
 def _step_of(t_s: float | None, steps_per_s: int) -> int | None:
     """The step in which ``t_s`` falls (None for None)."""
     return None if t_s is None else int(t_s * steps_per_s)
-
-
-def _diff(a, b):
-    if a is None or b is None or not (math.isfinite(a) and math.isfinite(b)):
-        return None
-    return a - b

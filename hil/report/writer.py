@@ -16,6 +16,7 @@ import os
 from pathlib import Path
 from typing import NamedTuple
 
+from hil.loop.rows import STATE_COLUMN_SPECS
 from hil.report.gpx import TRACK_GPX, GpxTrack, UtcClock
 
 
@@ -70,16 +71,8 @@ class EpochRow(NamedTuple):
 EPOCH_COLUMNS = list(EpochRow._fields)
 
 #: Truth at ``output.states_rate_hz``, each column with the printf format it is written
-#: in: a resolution well below anything the bench can tell apart (0.1 mm, 1e-6 deg,
-#: 1e-7 rad/s, 1e-9 deg of latitude = 0.1 mm), at a fifth of the cost of exact floats.
-STATE_FORMATS = {
-    "t_s": "%.4f", "north_m": "%.4f", "east_m": "%.4f", "alt_msl_m": "%.4f",
-    "phi_deg": "%.6f", "theta_deg": "%.6f", "psi_deg": "%.6f", "course_deg": "%.6f",
-    "airspeed_mps": "%.5f", "alpha_deg": "%.6f", "beta_deg": "%.6f",
-    "p_rad_s": "%.7f", "q_rad_s": "%.7f", "r_rad_s": "%.7f",
-    "aileron_deg": "%.6f", "elevator_deg": "%.6f", "pitch_cmd_deg": "%.6f", "roll_cmd_deg": "%.6f",
-    "lat_deg": "%.9f", "lon_deg": "%.9f",
-}
+#: in: declared once, with its unit, by :class:`hil.loop.rows.StateRow`.
+STATE_FORMATS = {name: column.fmt for name, column in STATE_COLUMN_SPECS.items()}
 STATE_COLUMNS = list(STATE_FORMATS)
 _STATE_LINE = ",".join(STATE_FORMATS.values()) + "\r\n"
 _T, _ALT, _LAT, _LON = (STATE_COLUMNS.index(c) for c in ("t_s", "alt_msl_m", "lat_deg", "lon_deg"))

@@ -1,0 +1,273 @@
+"""The epoch recorder: what the run writes as it goes and what it reports at the end.
+
+It owns the states rows (typed, :class:`hil.loop.rows.StateRow`), the epoch rows, the
+downlink's tally (telemetry records, calibration packets, the uart0 TX hash), the
+firmware's findings, the pattern figures and the :class:`FlightResult`. The loop tells
+it what happened (a fix made, bytes from the board, an epoch ended); it never talks to
+the board.
+"""
+from __future__ import annotations
+
+import hashlib
+import math
+from array import array
+
+import numpy as np
+
+from hil.loop.rows import StateRow
+from hil.report.summary import FlightResult, PatternStats
+from hil.report.writer import EpochRow
+from hil.telemetry import Calibration, TelemetryDecoder
+
+#: Wall-clock seconds at least between two interim summaries (every 10 epochs otherwise).
+INTERIM_SUMMARY_S = 1.0
+
+
+class Findings:
+    """The firmware's findings (``E`` lines): once it starts, the firmware repeats the
+    same undefined operation at every fix, so one entry per run of fixes in a row, with
+    its count and the time of the last."""
+
+    def __init__(self):
+        self.entries: list[dict] = []
+        self._open: dict = {}
+        self.in_epoch = 0           # findings since the last epoch row
+
+    def add(self, t_s: float, text: str) -> None:
+        kind, _, where = text.partition(" in ")
+        self.in_epoch += 1
+        t = round(t_s, 3)
+        entry = self._open.get((kind, where))
+        if entry is not None and t_s - entry["last_t_s"] <= 1.5:
+            entry["count"] += 1
+            entry["last_t_s"] = t
+            return
+        entry = {"t_s": t, "kind": kind, "where": where, "count": 1, "last_t_s": t}
+        self.entries.append(entry)
+        self._open[(kind, where)] = entry
+
+
+class Downlink:
+    """The board's uart0 TX as the ground station receives it, decoded once.
+
+    Parameters
+    ----------
+    framing : str
+        ``[firmware] framing``.
+    """
+
+    def __init__(self, framing: str):
+        self.decoder = TelemetryDecoder(framing=framing)
+        self.tx_hash = hashlib.sha256()
+        self.records = 0
+        self.in_epoch: list = []        # this epoch's records
+        self.calibrations: list[dict] = []
+
+    def feed(self, t_s: float, data: bytes) -> list:
+        """Take bytes that arrived at ``t_s``; returns the telemetry records completed."""
+        self.tx_hash.update(data)
+        out = []
+        for rec in self.decoder.feed(data):
+            if isinstance(rec, Calibration):
+                self.calibrations.append({"t_s": round(t_s, 3), "vmax_code": rec.vmax_code})
+                continue
+            out.append(rec)
+        self.records += len(out)
+        self.in_epoch.extend(out)
+        return out
+
+
+class StatesLog:
+    """states.csv rows, gathered during an epoch; latitude and longitude are added in
+    one vectorised conversion when they are written.
+
+    Parameters
+    ----------
+    world : hil.world.World
+    frame : hil.earth.LocalFrame
+    writer : hil.report.writer.RunWriter
+    dac_v : (vmax_v, voffset_v)
+        The firmware's actuate constants, to read the DAC outputs as commands.
+    """
+
+    def __init__(self, world, frame, writer, dac_v: tuple[float, float]):
+        self.world, self.frame, self.writer = world, frame, writer
+        self.dac_v = dac_v
+        self._rows: list[StateRow] = []
+        self._down_m: list[float] = []
+
+    def add(self, t_s: float) -> None:
+        """The row of the state now (at ``t_s``)."""
+        w = self.world
+        s = w.state
+        out = w.outputs()
+        pitch_cmd, roll_cmd = w.commanded_angles_deg(*self.dac_v)
+        deg = math.degrees
+        c = w.controls
+        self._rows.append(StateRow(
+            t_s=t_s, north_m=s[0], east_m=s[1], alt_msl_m=w.alt_msl_m(), phi_deg=deg(s[3]),
+            theta_deg=deg(s[4]), psi_deg=deg(s[5]), course_deg=deg(out.course_rad) % 360.0,
+            airspeed_mps=out.airspeed_mps, alpha_deg=deg(out.alpha_rad), beta_deg=deg(out.beta_rad),
+            p_rad_s=s[9], q_rad_s=s[10], r_rad_s=s[11], aileron_deg=deg(c[0]), elevator_deg=deg(c[1]),
+            pitch_cmd_deg=pitch_cmd, roll_cmd_deg=roll_cmd))
+        self._down_m.append(s[2])
+
+    def flush(self) -> None:
+        rows, down = self._rows, self._down_m
+        if not rows:
+            return
+        self._rows, self._down_m = [], []
+        lat, lon, _ = self.frame.flat_earth_to_geodetic(
+            np.array([r.north_m for r in rows]), np.array([r.east_m for r in rows]), np.array(down))
+        self.writer.state_rows([r.at(la, lo) for r, la, lo in
+                                zip(rows, np.atleast_1d(lat).tolist(), np.atleast_1d(lon).tolist())])
+
+
+def _diff(a, b):
+    if a is None or b is None or not (math.isfinite(a) and math.isfinite(b)):
+        return None
+    return a - b
+
+
+class EpochRecorder:
+    """Rows, figures and the result of one run.
+
+    Parameters
+    ----------
+    cfg : hil.config.BenchConfig
+    writer : hil.report.writer.RunWriter
+    world : hil.world.World
+    monitor : hil.guidance.WaypointMonitor
+    frame : hil.earth.LocalFrame
+    pilot : hil.pilot.session.PilotSession or None
+    has_io : bool
+        The board has an io link (the DAC commands are known).
+    clock : object with ``monotonic()``
+        For the interim summaries' rate.
+    """
+
+    def __init__(self, cfg, writer, world, monitor, frame, pilot, has_io: bool, clock):
+        self.cfg, self.writer, self.world, self.monitor = cfg, writer, world, monitor
+        self.pilot, self.has_io, self.clock = pilot, has_io, clock
+        fw = cfg.firmware
+        self.states = StatesLog(world, frame, writer, (fw.vmax_v, fw.voffset_v))
+        self.downlink = Downlink(fw.framing)
+        self.findings = Findings()
+        self.stats = PatternStats(len(monitor.waypoints_ne_m) - 1)
+        self.epochs_done = 0
+        #: The row of the last epoch ended (for hooks called after each epoch); earlier
+        #: rows are in epochs.csv only.
+        self.last_epoch_row: EpochRow | None = None
+        self.no_tlm_epochs = 0
+        # What the pilot's report needs of the epochs (the fixes), kept compact.
+        self._fixes = array("d"), array("q")
+        self._logs_due = False
+        self._interim_at = -math.inf    # wall clock of the last interim summary
+
+    def truth_at_fix(self) -> dict:
+        """The epoch row's truth columns, taken at the fix instant."""
+        w, mon = self.world, self.monitor
+        s = w.state
+        out = w.outputs()
+        return {
+            "waypoint_index": mon.index,
+            "cross_track_m": mon.cross_track_m(s[0], s[1]),
+            "path_distance_m": mon.path_distance_m(s[0], s[1]),
+            "course_desired_deg": math.degrees(mon.desired_course_rad(s[0], s[1])) % 360.0,
+            "alt_desired_m": self.cfg.firmware.h_d_m,
+            "north_m": s[0], "east_m": s[1], "course_deg": math.degrees(out.course_rad) % 360.0,
+            "alt_msl_m": w.alt_msl_m(), "phi_deg": math.degrees(s[3]),
+            "theta_deg": math.degrees(s[4]),
+        }
+
+    def _answer_columns(self, last, pitch_dac, roll_dac) -> dict:
+        """The epoch row's columns from the last telemetry record of the epoch."""
+        if last is None:
+            return {}
+        answer = {
+            "pitch_cmd_tlm_deg": last.pitch_cmd_deg, "roll_cmd_tlm_deg": last.roll_cmd_deg,
+            "tlm_lat_deg": last.lat_deg, "tlm_lon_deg": last.lon_deg,
+            "tlm_alt_msl_m": last.alt_msl_m, "tlm_course_deg": last.course_deg,
+            "tlm_ground_speed_kmh": last.ground_speed_kmh, "tlm_ir_roll_code": last.ir_roll_code,
+            "tlm_ir_pitch_code": last.ir_pitch_code, "tlm_ir_yaw_code": last.ir_yaw_code,
+            "tlm_pressure_code": last.pressure_code, "tlm_gps_time": last.gps_time,
+        }
+        if self.has_io:
+            answer["dac_minus_tlm_pitch_deg"] = _diff(pitch_dac, last.pitch_cmd_deg)
+            answer["dac_minus_tlm_roll_deg"] = _diff(roll_dac, last.roll_cmd_deg)
+        return answer
+
+    def end_epoch(self, epoch, interim) -> EpochRow:
+        """Write the epoch's row (:class:`hil.bench.EpochState`): truth at the fix, then
+        what the board answered to it (``interim``: see :meth:`flush_logs`)."""
+        tlm, self.downlink.in_epoch = self.downlink.in_epoch, []
+        findings, self.findings.in_epoch = self.findings.in_epoch, 0
+        pitch_dac, roll_dac = self.world.commanded_angles_deg(*self.states.dac_v)
+        # While the pilot has the line low, a silent downlink is what thesis 7.3 asks for.
+        pilot = self.pilot
+        silence_ok = pilot is not None and pilot.line_low_between(epoch.t_s, epoch.t_s + 1.0)
+        if epoch.fix_sent and not tlm and not silence_ok:
+            self.no_tlm_epochs += 1
+        elif tlm:
+            self.no_tlm_epochs = 0
+        g, io = epoch.gps, self.has_io
+        row = EpochRow(
+            t_s=epoch.t_s, fix_sent=int(epoch.fix_sent),
+            gps_lat_deg=getattr(g, "lat_deg", None), gps_lon_deg=getattr(g, "lon_deg", None),
+            gps_alt_msl_m=getattr(g, "alt_msl_m", None), gps_course_deg=getattr(g, "course_deg", None),
+            gps_speed_kmh=getattr(g, "speed_kmh", None), **epoch.truth,
+            pitch_cmd_dac_deg=pitch_dac if io else None, roll_cmd_dac_deg=roll_dac if io else None,
+            tlm_records=len(tlm), faults=";".join(epoch.faults), findings=findings,
+            **self._answer_columns(tlm[-1] if tlm else None, pitch_dac, roll_dac),
+            **(pilot.epoch_columns(epoch.t_s) if pilot is not None else {}))
+        self.epochs_done += 1
+        self.last_epoch_row = row
+        if pilot is not None and row.fix_sent:
+            self._fixes[0].append(row.t_s)
+            self._fixes[1].append(row.tlm_records)
+        self.stats.add(row, self.monitor.switches)
+        self.flush_logs(interim)    # anything the last epoch left (a fix without an answer)
+        self.writer.epoch_row(row)
+        self.writer.flush()
+        self._logs_due = True
+        return row
+
+    def flush_logs(self, interim) -> None:
+        """Write the states rows logged so far (the costly part of logging: derived
+        outputs, geodetic conversion, CSV text) and, every 10 epochs (at most once a
+        wall-clock second), ``interim()``'s summary. Runs while the board works on the
+        next fix's answer, or at the latest at the next epoch's end; epochs.csv and the
+        captures are flushed at each epoch's end."""
+        if not self._logs_due:
+            return
+        self._logs_due = False
+        self.states.flush()
+        self.writer.flush_states()
+        if self.epochs_done % 10 == 0:
+            now = self.clock.monotonic()
+            # For a reader watching the run, or one that is killed: at most once a
+            # second of wall clock (a file replaced costs more than ten epochs' logs).
+            if now - self._interim_at >= INTERIM_SUMMARY_S:
+                self._interim_at = now
+                self.writer.write_summary(interim())
+
+    def pilot_override(self) -> dict | None:
+        """The safety pilot's report, from the fixes kept for it."""
+        if self.pilot is None:
+            return None
+        fixes = [{"t_s": t, "fix_sent": 1, "tlm_records": n} for t, n in zip(*self._fixes)]
+        return self.pilot.summary(fixes)
+
+    def result(self, complete: bool, **loop) -> FlightResult:
+        """The flight so far; ``loop``: the FlightResult fields the loop knows (board,
+        clock, error, faults, envelope, ...)."""
+        cfg, dec, dl = self.cfg, self.downlink.decoder.counters, self.downlink
+        sc = cfg.scenario
+        return FlightResult(
+            scenario=sc.name, complete=complete, epochs=self.epochs_done,
+            start_utc_iso=f"{sc.start_date}T{sc.start_utc}Z", h_d_m=cfg.firmware.h_d_m,
+            waypoint_switches=list(self.monitor.switches), stats=self.stats,
+            telemetry_records=dl.records, telemetry_errors=dec.rejected_spans,
+            telemetry_resyncs=dec.resyncs, calibration_packets=list(dl.calibrations),
+            firmware_findings=list(self.findings.entries), uart0_tx_sha256=dl.tx_hash.hexdigest(),
+            pilot_override=self.pilot_override(), **loop)
