@@ -8,6 +8,7 @@ reason, never a traceback.
 """
 from __future__ import annotations
 
+import atexit
 import datetime
 import importlib
 import json
@@ -272,29 +273,40 @@ def prefer_one_blas_thread(environ) -> None:
 #: Set by a command that has closed every file it wrote (``hil run``), so that its process
 #: may leave without the interpreter's teardown (:func:`_leave`).
 _outputs_closed = False
+#: The exit status :func:`_leave_after_exit_handlers` leaves with; None: the ordinary exit.
+_quick_exit_code: int | None = None
 
 
 def _leave(code) -> None:
-    """``sys.exit(code)``; but once the exit handlers have run and the standard streams
-    are flushed, a process that has loaded numba (a long run, a sweep), or whose command
-    has closed its outputs, leaves at once. The interpreter's teardown (every module and
-    object freed one by one; LLVM's objects too, with numba) is some 0.13 s with numba
-    and 20-40 ms after a plain ``hil run``: a tenth of the whole command. Nothing it
-    would do is wanted: the commands close what they write, and the exit handlers
-    (temporary directories, logging) still run."""
-    if "numba" not in sys.modules and not _outputs_closed:
-        sys.exit(code)
-    if isinstance(code, str):
-        print(code, file=sys.stderr)
-        code = 1
-    import atexit
-    atexit._run_exitfuncs()
+    """``sys.exit(code)``; but a process that has loaded numba (a long run, a sweep), or
+    whose command has closed its outputs, leaves once the exit handlers have run and the
+    standard streams are flushed, without the interpreter's teardown (every module and
+    object freed one by one; LLVM's objects too, with numba): some 0.13 s with numba and
+    20-40 ms after a plain ``hil run``, a tenth of the whole command. Nothing it would do
+    is wanted: the commands close what they write, and the exit handlers (temporary
+    directories, logging) still run, through the ordinary ``sys.exit``."""
+    global _quick_exit_code
+    if "numba" in sys.modules or _outputs_closed:
+        _quick_exit_code = 0 if code is None else 1 if isinstance(code, str) else code
+    sys.exit(code)
+
+
+def _leave_after_exit_handlers() -> None:
+    """The last exit handler (registered before any other, so run after all of them):
+    flush the standard streams and leave with :data:`_quick_exit_code`, if set."""
+    if _quick_exit_code is None:
+        return
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()
         except (OSError, ValueError):
             pass
-    os._exit(0 if code is None else code)
+    os._exit(_quick_exit_code)
+
+
+# Registered as this module is imported, before the modules a command imports register
+# theirs: exit handlers run last registered first.
+atexit.register(_leave_after_exit_handlers)
 
 
 def _entry() -> None:

@@ -232,14 +232,15 @@ def _start_plotter():
 
 def _plots(plotter, run_dir: Path) -> list:
     """The run's plots: the worker's, or drawn here (no worker, or it failed to answer)."""
-    from hil.report.plot_worker import PlotFailed
+    from hil.report.plot_worker import PlotFailed, PlotWorkerGone
     if plotter is not None:
         try:
             return plotter.result()
+        except PlotWorkerGone:
+            pass                # drawn here instead
         except PlotFailed as exc:
-            if "without an answer" not in str(exc):
-                click.echo(f"hil: no plots: {exc}", err=True)
-                return []
+            click.echo(f"hil: no plots: {exc}", err=True)
+            return []
     from hil.report.plots import PlotError, plot_run
     try:
         return plot_run(run_dir)

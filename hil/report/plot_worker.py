@@ -30,6 +30,10 @@ class PlotFailed(Exception):
     """The worker could not draw (the message says why, as :class:`PlotError` would)."""
 
 
+class PlotWorkerGone(PlotFailed):
+    """The worker ended without an answer: the plots may still be drawn in-process."""
+
+
 class PlotWorker:
     """The host's handle on a plot worker process.
 
@@ -72,7 +76,7 @@ class PlotWorker:
         try:
             answer = json.loads(out.decode())
         except ValueError:
-            raise PlotFailed(f"the plot worker ended without an answer (status {self.proc.returncode})") from None
+            raise PlotWorkerGone(f"the plot worker ended without an answer (status {self.proc.returncode})") from None
         if "error" in answer:
             raise PlotFailed(answer["error"])
         return [Path(p) for p in answer["plots"]]
