@@ -20,7 +20,6 @@ docs/bench.md tells the whole story.
 """
 from __future__ import annotations
 
-import dataclasses
 import datetime
 import math
 import time
@@ -29,18 +28,19 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hil.boards import BoardFailure, BoardHandle, Collected
-from hil.compose import envelope_limits, gps_config, waypoint_monitor
+from hil.compose import envelope_limits, waypoint_monitor
 from hil.earth import LocalFrame
 from hil.envelope import EnvelopeMonitor
 from hil.link import LinkError
 from hil.link import io_protocol as iop
+from hil.loop.gps import GpsSource
 from hil.loop.pacing import LockStep, RealTime
 from hil.loop.recorder import EpochRecorder
 from hil.loop.schedule import AtStep, AtTick, Every, Schedule, StepClock
 from hil.pilot import PILOT_PIN, pilot_session
 from hil.report.summary import FlightResult, build_summary
 from hil.report.writer import EpochRow
-from hil.sensors.gps import ACLK_HZ, GpsReceiver
+from hil.sensors.gps import ACLK_HZ
 from hil.world import World
 
 
@@ -93,15 +93,7 @@ class Bench:
         self.step_clock = StepClock(self.steps_per_s)
         self.world = World(cfg, rng=np.random.default_rng([sc.seed, 201]), n_steps=self.total_steps)
         self.frame = LocalFrame(sc.origin_lat_deg, sc.origin_lon_deg, 0.0)
-        self.gps_base = gps_config(cfg)
-        self._gps_effects: dict = {}    # the receiver's fault effects now in force
-        self.gps = GpsReceiver(self.gps_base, self.frame, seed=sc.seed)
-        self.gps_observe = cfg.gps.latency_s > 0 or bool(cfg.faults.gps_latency)
-        # A recorded NMEA log in place of the receiver model (hil.sensors.capture).
-        self.capture = None
-        if cfg.gps.capture:
-            from hil.sensors.capture import CapturePlayer, read_capture
-            self.capture = CapturePlayer(read_capture(cfg.gps.capture), cfg.board.baud)
+        self.gps = GpsSource(cfg, self.frame, faults)
         self.monitor = waypoint_monitor(cfg)
         # The ground and the airframe model's validity envelope (hil/envelope.py).
         self.envelope = EnvelopeMonitor(envelope_limits(cfg))
@@ -157,13 +149,14 @@ class Bench:
         """The run's sources and when each is next due (hil/loop/schedule.py)."""
         clock, sps, faults, pilot = self.step_clock, self.steps_per_s, self.faults, self.pilot
         active: list = [Every(sps), AtTick(lambda k: pacing.wire.next_run_tick(), clock)]
-        if faults.next_reset_s() is not None:
-            active.append(AtStep(lambda k: _step_of(faults.next_reset_s(), sps)))
+        resets = faults.resets
+        if resets is not None:
+            active.append(AtStep(lambda k: _step_of(resets.next_s(), sps)))
         if pilot is not None:
             active.append(AtTick(lambda k: pilot.next_tick(clock.tick(k), k / sps), clock))
         passive = [Every(self.v_period_steps), Every(self.state_period_steps)]
         return Schedule(self.total_steps, active, passive,
-                        all_active=lambda: pilot is not None or faults.next_reset_s() is not None)
+                        all_active=lambda: pilot is not None or (resets is not None and resets.next_s() is not None))
 
     def run(self) -> FlightResult:
         """Fly the scenario; returns what it produced (the summary is also written to
@@ -177,7 +170,7 @@ class Bench:
         schedule = self._schedule(pacing)
         # Stepping several physics steps in one call is exact only while nothing in
         # between needs the host: a lock-step board, no per-step wind or GPS history.
-        batch = pacing.batch and not self.faults.varies_wind and not self.gps_observe
+        batch = pacing.batch and self.faults.wind is None and not self.gps.observes
         sc = self.cfg.scenario
         writer.begin_track(_utc_start(sc.start_date, sc.start_utc), self.waypoints_lat_lon,
                            sc.name or writer.run_dir.name)
@@ -254,16 +247,7 @@ class Bench:
         self._apply_faults(t_s, epoch)
         world = self.world
         s = world.state
-        ticks = None
-        if self.capture is not None:
-            # A recorded log's burst of this second (open loop), at its own ticks.
-            burst, ticks = self.capture.burst(k // self.steps_per_s, b)
-            gps_epoch = self.capture.epoch(t_s, burst)
-            data = b"" if burst is None else burst.payload
-        else:
-            out = world.outputs()
-            gps_epoch = self.gps.epoch(t_s, s[0], s[1], s[2], out.vn_mps, out.ve_mps, out.vd_mps)
-            data = "".join(gps_epoch.sentences).encode("ascii")
+        gps_epoch, data, ticks = self.gps.fix(k // self.steps_per_s, b, t_s, world)
         epoch.gps = gps_epoch
         epoch.fix_sent = bool(gps_epoch.sentences) and gps_epoch.fix_valid
         for sentence in gps_epoch.sentences:
@@ -277,7 +261,7 @@ class Bench:
         """Give the board what is due at boundary ``k`` (tick ``b``): the uart0 bytes that
         have arrived, the analog voltages, a reset. Returns the barrier to wait for after
         the step, or None."""
-        pacing = self.pacing
+        pacing, faults = self.pacing, self.faults
         assert pacing is not None       # set by run()
         wire = pacing.wire
         lines: list = []
@@ -288,7 +272,9 @@ class Bench:
         edges = self.pilot.hand_over(b, t_s, self.world) if self.pilot is not None else ()
         for until, edge in (*((e.tick - 1, e) for e in edges), (b, None)):
             for start, end in pacing.due_runs(until):
-                data = self.faults.to_board(t_s, wire.data[start:end])
+                data = wire.data[start:end]
+                if faults.wire is not None:
+                    data = faults.wire.to_board(t_s, data)
                 self.writer.uart0_rx(data)
                 last = pacing.hand_run(data, wire.ticks[end - 1], lines)
                 # A sentence's end goes out at once, so that the board works on it while
@@ -307,7 +293,7 @@ class Bench:
         new = []
         if k % self.v_period_steps == 0:
             new.append(iop.voltages_line(*self.world.adc_voltages()))
-        if self.faults.board_reset_due(t_s, (k + 1) / self.steps_per_s):
+        if faults.resets is not None and faults.resets.due((k + 1) / self.steps_per_s):
             new.append(iop.RESET_LINE)
             if self._epoch is not None:
                 self._epoch.faults.append("board_reset")
@@ -362,8 +348,8 @@ class Bench:
         True when the aircraft has reached the ground (the envelope is checked at the end
         of every such stretch, at least every analog update)."""
         world = self.world
-        if self.faults.varies_wind:
-            world.wind_ned_mps = self.faults.wind(t_s, self.wind_base)
+        if self.faults.wind is not None:
+            world.wind_ned_mps = self.faults.wind.wind(t_s, self.wind_base)
         world.step(1.0 / self.steps_per_s, n)
         return self._reached_ground(k_end)
 
@@ -374,9 +360,8 @@ class Bench:
         dt_s = 1.0 / self.steps_per_s
         out = world.outputs()
         crashed = self.envelope.check(k_end * dt_s, world.alt_msl_m(), out.alpha_rad, out.beta_rad, out.airspeed_mps)
-        if self.gps_observe:
-            s = world.state
-            self.gps.observe(k_end * dt_s, s[0], s[1], s[2], out.vn_mps, out.ve_mps, out.vd_mps)
+        if self.gps.observes:
+            self.gps.observe(k_end * dt_s, world)
         return crashed
 
     def _settle_exit(self) -> None:
@@ -415,7 +400,7 @@ class Bench:
             elif isinstance(msg, iop.BoardError):
                 raise BoardFailure(f"the board rejected a host line: {msg.text}")
         if got.tx0:
-            data = self.faults.from_board(t_s, got.tx0)
+            data = got.tx0 if self.faults.wire is None else self.faults.wire.from_board(t_s, got.tx0)
             self.writer.uart0_tx(data)
             for rec in self.recorder.downlink.feed(t_s, data):
                 if self.command_source == "telemetry":
@@ -436,29 +421,11 @@ class Bench:
 
     # -- faults ------------------------------------------------------------------------------
     def _apply_faults(self, t_s: float, epoch: EpochState) -> None:
-        """Set this epoch's sensor and receiver faults (windows act at 1 s resolution)."""
-        faults, world = self.faults, self.world
-        if faults.cfg is None:
-            return
-        base = self.cfg.ir.noise_v
-        world.set_ir_faults(faults.ir_bias_v(t_s), faults.ir_vmax_v(t_s),
-                            [math.hypot(base, extra) for extra in faults.ir_noise_v(t_s)])
-        epoch.faults.extend(faults.active(t_s))
-        fx = faults.gps_effects(t_s)
-        if fx == self._gps_effects:
-            return      # a new receiver configuration only when its faults change
-        self._gps_effects = fx
-        gps = self.gps_base
-        self.gps.config = dataclasses.replace(
-            gps,
-            latency_s=gps.latency_s + fx.get("extra_latency_s", 0.0),
-            pos_noise_m=math.hypot(gps.pos_noise_m, fx.get("extra_pos_noise_m", 0.0)),
-            vel_noise_mps=math.hypot(gps.vel_noise_mps, fx.get("extra_vel_noise_mps", 0.0)),
-            sentence_set=fx.get("sentence_set", gps.sentence_set),
-            time_decimals=fx.get("time_decimals", gps.time_decimals),
-            num_sats=fx.get("num_sats", gps.num_sats), hdop=fx.get("hdop", gps.hdop),
-            utc_offset_s=gps.utc_offset_s + fx.get("utc_offset_s", 0.0),
-            leap_second_s=fx.get("leap_second_s", gps.leap_second_s))
+        """Set this epoch's IR faults (windows act at 1 s resolution) and name the faults
+        acting in it; the receiver's are set by its wrapper as it makes the fix."""
+        if self.faults.ir is not None:
+            self.faults.ir.apply(t_s, self.world)
+        epoch.faults.extend(self.faults.active(t_s))
 
     # -- the epoch's row -----------------------------------------------------------------------
     def _end_epoch(self, epoch: EpochState) -> None:
@@ -483,7 +450,7 @@ class Bench:
             faults_injected=self.faults.injected,
             lateness_s=self.pacing.lateness_s if self.pacing is not None else (),
             startup_seconds=self.startup_seconds,
-            capture=self.capture.summary() if self.capture is not None else None,
+            capture=self.gps.capture.summary() if self.gps.capture is not None else None,
             crashed_at_s=self.envelope.crashed_at_s, envelope_exceedances=self.envelope.exceedances)
 
     def summary(self, complete: bool) -> dict:

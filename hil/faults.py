@@ -1,12 +1,23 @@
 """Fault injection in simulated time, from ``[faults]`` (seeded: same seed, same faults).
 
-The plan answers the loop's questions at the points where a fault acts: what goes onto
-the uart0 wire each way, what the GPS receiver does this epoch, the wind and the IR
-voltages now, whether the board is reset. Every fault that acts is logged in
-``injected`` (summary.json) and named in the epoch's ``faults`` column.
+Each fault kind acts through a wrapper around the component it alters, and only there:
+
+* :class:`WireFaults`: the uart0 wire, both ways (loss, bit flips, garbage, cuts);
+* :class:`FaultyReceiver`: the GPS receiver model (latency, noise, sentence sets, time
+  decimals, satellites, time jumps, leap seconds; dropouts and glitches are windows of
+  the receiver model itself, :func:`hil.compose.gps_config`);
+* :class:`IrFaults`: the IR pairs of the world (bias, Vmax, noise);
+* :class:`WindFaults`: the wind (steps, gusts);
+* :class:`BoardResets`: the board (a reset line at its time).
+
+:class:`FaultPlan` builds them from the configuration and names the faults acting at a
+time (the epoch's ``faults`` column); every fault that acts is logged in ``injected``
+(summary.json). A new fault kind: its wrapper here (or a field of one), its section in
+hil/config.py and its test.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -19,42 +30,82 @@ def _inside(w, t_s: float) -> bool:
     return w.start_s <= t_s < end
 
 
-class FaultPlan:
-    """The faults of one run.
+class WireFaults:
+    """The uart0 wire: what reaches the board's RX pin and the ground station.
 
     Parameters
     ----------
-    faults : hil.config.FaultsConfig or None
+    f : hil.config.FaultsConfig
     seed : int
-        Scenario seed; each fault kind draws from its own stream of it.
+        Each direction draws from its own stream of it.
     """
 
-    def __init__(self, faults=None, seed: int = 0):
-        self.cfg = faults
-        self.injected: list[dict] = [] if faults is None else faults.schedule()
-        self._rng_rx = np.random.default_rng([seed, 101])
-        self._rng_tx = np.random.default_rng([seed, 102])
-        self._done_events: set = set()
+    def __init__(self, f, seed: int):
+        self.cfg = f
+        self._rng = {"rx": np.random.default_rng([seed, 101]), "tx": np.random.default_rng([seed, 102])}
+        self._garbage_done: set = set()
 
-    @classmethod
-    def none(cls) -> "FaultPlan":
-        return cls(None)
+    @property
+    def alters_rx(self) -> bool:
+        """True if any fault changes the bytes on their way into the board."""
+        f = self.cfg
+        return bool(f.uart_rx_loss_rate or f.uart_rx_bitflip_rate
+                    or any(w.direction == "rx" for w in f.uart_garbage)
+                    or any(w.direction in ("rx", "both") for w in f.uart_cut))
 
-    @classmethod
-    def from_config(cls, cfg) -> "FaultPlan":
-        return cls(cfg.faults if cfg.faults.any() else None, cfg.scenario.seed)
+    def _pass(self, t_s: float, data: bytes, direction: str, loss: float, flip: float) -> bytes:
+        f, rng = self.cfg, self._rng[direction]
+        if any(_inside(w, t_s) and w.direction in (direction, "both") for w in f.uart_cut):
+            return b""
+        out = data
+        if loss or flip:
+            arr = np.frombuffer(data, dtype=np.uint8).copy()
+            if flip:
+                # Each of the 8 data bits flips independently with probability ``flip``.
+                bits = rng.random((arr.size, 8)) < flip
+                arr ^= np.packbits(bits, axis=1, bitorder="little")[:, 0]
+            if loss:
+                arr = arr[rng.random(arr.size) >= loss]
+            out = arr.tobytes()
+        for i, w in enumerate(f.uart_garbage):
+            if w.direction == direction and i not in self._garbage_done and t_s >= w.t_s:
+                self._garbage_done.add(i)
+                out = rng.integers(0, 256, w.nbytes, dtype=np.uint8).tobytes() + out
+        return out
 
-    # -- GPS ----------------------------------------------------------------------------
-    def gps_effects(self, t_s: float) -> dict:
+    def to_board(self, t_s: float, data: bytes) -> bytes:
+        """Bytes as they reach the board's RX pin (host -> board)."""
+        f = self.cfg
+        return self._pass(t_s, data, "rx", f.uart_rx_loss_rate, f.uart_rx_bitflip_rate)
+
+    def from_board(self, t_s: float, data: bytes) -> bytes:
+        """Bytes as they reach the ground station (board -> host, the radio link)."""
+        f = self.cfg
+        return self._pass(t_s, data, "tx", f.uart_tx_loss_rate, f.uart_tx_bitflip_rate)
+
+
+class FaultyReceiver:
+    """The GPS receiver model with the receiver faults of each fix set before it is made.
+
+    Parameters
+    ----------
+    receiver : hil.sensors.gps.GpsReceiver
+        Its configuration at construction is the fault-free one.
+    f : hil.config.FaultsConfig
+    """
+
+    def __init__(self, receiver, f):
+        self.receiver, self.cfg = receiver, f
+        self.base = receiver.config
+        self._effects: dict = {}    # the fault effects now in force
+
+    def effects(self, t_s: float) -> dict:
         """What the receiver does differently for the fix at ``t_s``: keys
         ``extra_latency_s``, ``extra_pos_noise_m``, ``extra_vel_noise_mps``,
         ``sentence_set``, ``time_decimals``, ``num_sats`` and ``hdop``, ``utc_offset_s``
         (time jumps so far), ``leap_second_s`` (the first leap second so far; one is
-        modelled) (absent: normal). Dropouts and glitches are
-        windows of the receiver model itself (see :func:`hil.compose.gps_config`)."""
+        modelled) (absent: normal)."""
         f = self.cfg
-        if f is None:
-            return {}
         out = {}
         lat = sum(w.extra_s for w in f.gps_latency if _inside(w, t_s))
         if lat:
@@ -82,60 +133,87 @@ class FaultPlan:
             out["leap_second_s"] = min(leaps)
         return out
 
-    # -- the uart0 wire -----------------------------------------------------------------
-    def _wire(self, t_s: float, data: bytes, direction: str, loss: float, flip: float, rng) -> bytes:
-        f = self.cfg
-        if any(_inside(w, t_s) and w.direction in (direction, "both") for w in f.uart_cut):
-            return b""
-        out = data
-        if loss or flip:
-            arr = np.frombuffer(data, dtype=np.uint8).copy()
-            if flip:
-                # Each of the 8 data bits flips independently with probability ``flip``.
-                bits = rng.random((arr.size, 8)) < flip
-                arr ^= np.packbits(bits, axis=1, bitorder="little")[:, 0]
-            if loss:
-                arr = arr[rng.random(arr.size) >= loss]
-            out = arr.tobytes()
-        for i, w in enumerate(f.uart_garbage):
-            key = ("garbage", i)
-            if w.direction == direction and key not in self._done_events and t_s >= w.t_s:
-                self._done_events.add(key)
-                out = rng.integers(0, 256, w.nbytes, dtype=np.uint8).tobytes() + out
+    def set_time(self, t_s: float) -> None:
+        """Put the faults of ``t_s`` in force (a new configuration only when they change)."""
+        fx = self.effects(t_s)
+        if fx == self._effects:
+            return
+        self._effects = fx
+        gps = self.base
+        self.receiver.config = dataclasses.replace(
+            gps,
+            latency_s=gps.latency_s + fx.get("extra_latency_s", 0.0),
+            pos_noise_m=math.hypot(gps.pos_noise_m, fx.get("extra_pos_noise_m", 0.0)),
+            vel_noise_mps=math.hypot(gps.vel_noise_mps, fx.get("extra_vel_noise_mps", 0.0)),
+            sentence_set=fx.get("sentence_set", gps.sentence_set),
+            time_decimals=fx.get("time_decimals", gps.time_decimals),
+            num_sats=fx.get("num_sats", gps.num_sats), hdop=fx.get("hdop", gps.hdop),
+            utc_offset_s=gps.utc_offset_s + fx.get("utc_offset_s", 0.0),
+            leap_second_s=fx.get("leap_second_s", gps.leap_second_s))
+
+    def epoch(self, t_s: float, *truth):
+        """The fix at ``t_s`` (:meth:`hil.sensors.gps.GpsReceiver.epoch`), made with the
+        faults of ``t_s`` in force."""
+        self.set_time(t_s)
+        return self.receiver.epoch(t_s, *truth)
+
+    def observe(self, t_s: float, *truth) -> None:
+        self.receiver.observe(t_s, *truth)
+
+
+class IrFaults:
+    """The IR pairs' faults, put into the world for each epoch (1 s resolution).
+
+    Parameters
+    ----------
+    f : hil.config.FaultsConfig
+    base_noise_v : float
+        ``[ir] noise_v``: window noise adds to it in quadrature.
+    """
+
+    def __init__(self, f, base_noise_v: float):
+        self.cfg, self.base_noise_v = f, base_noise_v
+
+    def bias_v(self, t_s: float) -> list[float]:
+        """Voltage added to the roll, pitch and vertical pairs at ``t_s`` (V)."""
+        out = [0.0, 0.0, 0.0]
+        for w in self.cfg.ir_bias:
+            if _inside(w, t_s):
+                out[_PAIR_INDEX[w.pair]] += w.bias_v
         return out
 
+    def noise_v(self, t_s: float) -> list[float]:
+        """Extra noise (standard deviation, V) on the roll, pitch and vertical pairs."""
+        out = [0.0, 0.0, 0.0]
+        for w in self.cfg.ir_noise:
+            if _inside(w, t_s):
+                for i in (_PAIR_INDEX.values() if w.pair == "all" else (_PAIR_INDEX[w.pair],)):
+                    out[i] = math.hypot(out[i], w.noise_v)
+        return out
+
+    def vmax_v(self, t_s: float) -> dict:
+        """Pairs whose Vmax differs during a window: {pair: vmax_v}."""
+        return {w.pair: w.vmax_v for w in self.cfg.ir_vmax if _inside(w, t_s)}
+
+    def apply(self, t_s: float, world) -> None:
+        """Set the pairs of ``world`` (:meth:`hil.world.World.set_ir_faults`) for ``t_s``."""
+        base = self.base_noise_v
+        world.set_ir_faults(self.bias_v(t_s), self.vmax_v(t_s),
+                            [math.hypot(base, extra) for extra in self.noise_v(t_s)])
+
+
+class WindFaults:
+    """Wind steps and gusts on top of the steady wind."""
+
+    def __init__(self, f):
+        self.cfg = f
+
     @property
-    def alters_rx(self) -> bool:
-        """True if any fault changes the bytes on their way into the board."""
-        f = self.cfg
-        return f is not None and bool(
-            f.uart_rx_loss_rate or f.uart_rx_bitflip_rate
-            or any(w.direction == "rx" for w in f.uart_garbage)
-            or any(w.direction in ("rx", "both") for w in f.uart_cut))
-
-    def to_board(self, t_s: float, data: bytes) -> bytes:
-        """Bytes as they reach the board's RX pin (host -> board)."""
-        if self.cfg is None:
-            return data
-        f = self.cfg
-        return self._wire(t_s, data, "rx", f.uart_rx_loss_rate, f.uart_rx_bitflip_rate, self._rng_rx)
-
-    def from_board(self, t_s: float, data: bytes) -> bytes:
-        """Bytes as they reach the ground station (board -> host, the radio link)."""
-        if self.cfg is None:
-            return data
-        f = self.cfg
-        return self._wire(t_s, data, "tx", f.uart_tx_loss_rate, f.uart_tx_bitflip_rate, self._rng_tx)
-
-    # -- environment and sensors ----------------------------------------------------------
-    @property
-    def varies_wind(self) -> bool:
-        return self.cfg is not None and bool(self.cfg.wind_step or self.cfg.wind_gust)
+    def varies(self) -> bool:
+        return bool(self.cfg.wind_step or self.cfg.wind_gust)
 
     def wind(self, t_s: float, base_ned_mps: tuple) -> tuple:
         """Wind (m/s, NED) at ``t_s``: the steady wind plus steps taken and gusts blowing."""
-        if not self.varies_wind:
-            return base_ned_mps
         n, e, d = base_ned_mps
         for w in self.cfg.wind_step:
             if t_s >= w.t_s:
@@ -147,56 +225,71 @@ class FaultPlan:
                 n, e, d = n + shape * w.north_mps, e + shape * w.east_mps, d + shape * w.down_mps
         return (n, e, d)
 
-    def ir_bias_v(self, t_s: float) -> list[float]:
-        """Voltage added to the roll, pitch and vertical pairs at ``t_s`` (V)."""
-        out = [0.0, 0.0, 0.0]
-        if self.cfg is None:
-            return out
-        for w in self.cfg.ir_bias:
-            if _inside(w, t_s):
-                out[_PAIR_INDEX[w.pair]] += w.bias_v
-        return out
 
-    def ir_noise_v(self, t_s: float) -> list[float]:
-        """Extra noise (standard deviation, V) on the roll, pitch and vertical pairs."""
-        out = [0.0, 0.0, 0.0]
-        if self.cfg is None:
-            return out
-        for w in self.cfg.ir_noise:
-            if _inside(w, t_s):
-                for i in (_PAIR_INDEX.values() if w.pair == "all" else (_PAIR_INDEX[w.pair],)):
-                    out[i] = math.hypot(out[i], w.noise_v)
-        return out
+class BoardResets:
+    """Resets of the board at their times."""
 
-    def ir_vmax_v(self, t_s: float) -> dict:
-        """Pairs whose Vmax differs during a window: {pair: vmax_v}."""
-        if self.cfg is None:
-            return {}
-        return {w.pair: w.vmax_v for w in self.cfg.ir_vmax if _inside(w, t_s)}
+    def __init__(self, f):
+        self._times = [w.t_s for w in f.board_reset]
+        self._done: set = set()
 
-    # -- the board --------------------------------------------------------------------------
-    def board_reset_due(self, t_s: float, until_s: float) -> bool:
-        """True once for each reset scheduled in [t_s, until_s)."""
-        if self.cfg is None:
-            return False
+    def due(self, until_s: float) -> bool:
+        """True once for each reset scheduled before ``until_s`` (s)."""
         due = False
-        for i, w in enumerate(self.cfg.board_reset):
-            if ("reset", i) not in self._done_events and w.t_s < until_s:
-                self._done_events.add(("reset", i))
+        for i, t_s in enumerate(self._times):
+            if i not in self._done and t_s < until_s:
+                self._done.add(i)
                 due = True
         return due
 
-    def next_reset_s(self) -> float | None:
+    def next_s(self) -> float | None:
         """Time of the next board reset still to come (s), or None."""
-        if self.cfg is None:
-            return None
-        times = [w.t_s for i, w in enumerate(self.cfg.board_reset) if ("reset", i) not in self._done_events]
+        times = [t for i, t in enumerate(self._times) if i not in self._done]
         return min(times) if times else None
+
+
+class FaultPlan:
+    """The faults of one run: the wrappers of the components they alter (None for a
+    kind with nothing configured) and the schedule they were built from.
+
+    Parameters
+    ----------
+    faults : hil.config.FaultsConfig or None
+    seed : int
+        Scenario seed; each fault kind draws from its own stream of it.
+    ir_noise_v : float
+        ``[ir] noise_v``.
+    """
+
+    def __init__(self, faults=None, seed: int = 0, ir_noise_v: float = 0.0):
+        self.cfg = faults
+        self.injected: list[dict] = [] if faults is None else faults.schedule()
+        on = faults is not None
+        self.wire = WireFaults(faults, seed) if on else None
+        self.ir = IrFaults(faults, ir_noise_v) if on else None
+        wind = WindFaults(faults) if on else None
+        self.wind = wind if wind is not None and wind.varies else None
+        self.resets = BoardResets(faults) if on and faults.board_reset else None
+
+    @classmethod
+    def none(cls) -> "FaultPlan":
+        return cls(None)
+
+    @classmethod
+    def from_config(cls, cfg) -> "FaultPlan":
+        return cls(cfg.faults if cfg.faults.any() else None, cfg.scenario.seed, cfg.ir.noise_v)
+
+    def receiver(self, receiver):
+        """``receiver`` with its faults (itself when the run has none)."""
+        return receiver if self.cfg is None else FaultyReceiver(receiver, self.cfg)
+
+    @property
+    def alters_rx(self) -> bool:
+        """True if any fault changes the bytes on their way into the board."""
+        return self.wire is not None and self.wire.alters_rx
 
     def active(self, t_s: float) -> list[str]:
         """Names of the faults acting at ``t_s``, for the epochs.csv ``faults`` column."""
-        if self.cfg is None:
-            return []
         names = []
         for entry in self.injected:
             end = entry["end_s"] if entry["end_s"] is not None else math.inf

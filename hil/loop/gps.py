@@ -1,0 +1,45 @@
+"""The GPS source: once a second, a fix from the receiver model (with its faults) or a
+burst of a recorded log, as the bytes that go onto the uart0 wire."""
+from __future__ import annotations
+
+from hil.compose import gps_config
+from hil.sensors.gps import GpsReceiver
+
+
+class GpsSource:
+    """The run's GPS.
+
+    Parameters
+    ----------
+    cfg : hil.config.BenchConfig
+    frame : hil.earth.LocalFrame
+    faults : hil.faults.FaultPlan
+        Wraps the receiver model in its faults.
+    """
+
+    def __init__(self, cfg, frame, faults):
+        self.receiver = faults.receiver(GpsReceiver(gps_config(cfg), frame, seed=cfg.scenario.seed))
+        #: The receiver needs the truth of every step (its fix is older than its epoch).
+        self.observes = cfg.gps.latency_s > 0 or bool(cfg.faults.gps_latency)
+        # A recorded NMEA log in place of the receiver model (hil.sensors.capture).
+        self.capture = None
+        if cfg.gps.capture:
+            from hil.sensors.capture import CapturePlayer, read_capture
+            self.capture = CapturePlayer(read_capture(cfg.gps.capture), cfg.board.baud)
+
+    def fix(self, second: int, b: int, t_s: float, world) -> tuple:
+        """The fix of ``second`` (at tick ``b``, ``t_s``) from the truth of ``world``:
+        (its :class:`hil.sensors.gps.GpsEpoch`, its bytes, their arrival ticks or None
+        for the baud rate's from ``b``)."""
+        if self.capture is not None:
+            # A recorded log's burst of this second (open loop), at its own ticks.
+            burst, ticks = self.capture.burst(second, b)
+            return self.capture.epoch(t_s, burst), b"" if burst is None else burst.payload, ticks
+        s, out = world.state, world.outputs()
+        gps_epoch = self.receiver.epoch(t_s, s[0], s[1], s[2], out.vn_mps, out.ve_mps, out.vd_mps)
+        return gps_epoch, "".join(gps_epoch.sentences).encode("ascii"), None
+
+    def observe(self, t_s: float, world) -> None:
+        """The truth at ``t_s``, for a receiver whose fixes are older than their epoch."""
+        s, out = world.state, world.outputs()
+        self.receiver.observe(t_s, s[0], s[1], s[2], out.vn_mps, out.ve_mps, out.vd_mps)
