@@ -23,7 +23,6 @@ from __future__ import annotations
 import datetime
 import math
 import time
-from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -35,8 +34,8 @@ from hil.link import LinkError
 from hil.link import io_protocol as iop
 from hil.loop.gps import GpsSource
 from hil.loop.pacing import LockStep, RealTime
-from hil.loop.recorder import EpochRecorder
-from hil.loop.schedule import AtStep, AtTick, Every, Schedule, StepClock
+from hil.loop.recorder import EpochRecorder, EpochRows, EpochState, StatesLog
+from hil.loop.schedule import AtStep, AtTick, Every, Schedule, Steps
 from hil.pilot import PILOT_PIN, pilot_session
 from hil.report.summary import FlightResult, build_summary
 from hil.report.writer import EpochRow
@@ -48,17 +47,6 @@ def flight_steps(scenario) -> tuple[int, int]:
     """(physics steps per second, steps of the whole flight) of ``[scenario]``."""
     steps_per_s = round(1.0 / scenario.dt_s)
     return steps_per_s, round(scenario.duration_s * steps_per_s)
-
-
-@dataclass
-class EpochState:
-    """What one GPS epoch collected, for its epochs.csv row."""
-    index: int
-    t_s: float
-    fix_sent: bool = False
-    gps: object = None
-    faults: list = field(default_factory=list)
-    truth: dict = field(default_factory=dict)
 
 
 # -- the loop -----------------------------------------------------------------------------------
@@ -80,7 +68,8 @@ class Bench:
         consulted for a lock-step board except to report wall_seconds.
     """
 
-    def __init__(self, cfg, board: BoardHandle, writer, faults=None, progress=None, clock=time):
+    def __init__(self, cfg, board: BoardHandle, writer, faults=None, progress=None, clock=time,
+                 startup_seconds: float | None = None):
         self.cfg, self.board, self.writer = cfg, board, writer
         self.clock = clock
         if faults is None:
@@ -89,39 +78,32 @@ class Bench:
         self.faults = faults
         self.progress = progress
         sc, fw = cfg.scenario, cfg.firmware
-        self.steps_per_s, self.total_steps = flight_steps(sc)
-        self.step_clock = StepClock(self.steps_per_s)
-        self.world = World(cfg, rng=np.random.default_rng([sc.seed, 201]), n_steps=self.total_steps)
-        self.frame = LocalFrame(sc.origin_lat_deg, sc.origin_lon_deg, 0.0)
-        self.gps = GpsSource(cfg, self.frame, faults)
-        self.monitor = waypoint_monitor(cfg)
-        # The ground and the airframe model's validity envelope (hil/envelope.py).
-        self.envelope = EnvelopeMonitor(envelope_limits(cfg))
-        self.waypoints = [list(w) for w in self.monitor.waypoints_ne_m]
-        self.waypoints_lat_lon = [list(self.frame.ned_to_geodetic(n, e, 0.0)[:2])
-                                  for n, e in self.monitor.waypoints_ne_m]
-        self.n_epochs = math.ceil(self.total_steps / self.steps_per_s)
-        # The config guarantees the update and log rates divide the step rate.
-        self.v_period_steps = round(self.steps_per_s / cfg.ir.update_hz)
-        # No states rows at all when the logs are not written (only the first one).
-        self.state_period_steps = (max(1, round(self.steps_per_s / cfg.output.states_rate_hz))
-                                   if cfg.output.logs else self.total_steps + 1)
-        self.command_source = self._command_source()
-        self.wind_base = self.world.wind_ned_mps
+        self.steps = Steps.of(cfg)
+        self.world = World(cfg, rng=np.random.default_rng([sc.seed, 201]), n_steps=self.steps.total)
+        frame = LocalFrame(sc.origin_lat_deg, sc.origin_lon_deg, 0.0)
+        self.gps = GpsSource(cfg, frame, faults)
         # The safety pilot of thesis 7.3 (hil/pilot): None unless the run involves it.
         self.pilot = pilot_session(cfg, self.world)
+        has_io = board.io is not None
+        dac_v = fw.vmax_v, fw.voffset_v
+        rows = EpochRows(self.world, waypoint_monitor(cfg), self.pilot, has_io, dac_v, fw.h_d_m)
+        # The ground and the airframe model's validity envelope (hil/envelope.py).
+        self.recorder = EpochRecorder(cfg, writer, rows, StatesLog(self.world, frame, writer, dac_v),
+                                      EnvelopeMonitor(envelope_limits(cfg)), clock)
+        self.recorder.startup_seconds = startup_seconds
+        source = cfg.board.command_source
+        # Without an io link the loop closes through the telemetry record's commands.
+        by_telemetry = source == "telemetry" or (source == "auto" and not has_io)
+        self.commands = TelemetryCommands(self.world, *dac_v) if by_telemetry else None
         self.pacing: LockStep | RealTime | None = None
-        self.recorder = EpochRecorder(cfg, writer, self.world, self.monitor, self.frame, self.pilot,
-                                      board.io is not None, clock)
         self.sim_ticks = 0
         self.error: str | None = None
-        self.wall_seconds = 0.0
-        #: Board start-up (s), for the summary, when whoever started the board says.
-        self.startup_seconds: float | None = None
-        self._epoch: EpochState | None = None
-        self._dac_vmax_v, self._dac_voffset_v = fw.vmax_v, fw.voffset_v
 
-    # What hooks called after each epoch read (hil/groundstation/session.py).
+    # What the runner and hooks called after each epoch read (hil/groundstation/session.py).
+    @property
+    def n_epochs(self) -> int:
+        return self.steps.n_epochs
+
     @property
     def epochs_done(self) -> int:
         return self.recorder.epochs_done
@@ -135,27 +117,22 @@ class Bench:
     def findings(self) -> list[dict]:
         return self.recorder.findings.entries
 
-    def _command_source(self) -> str:
-        src = self.cfg.board.command_source
-        if src == "auto":
-            return "dac" if self.board.io is not None else "telemetry"
-        return src
-
     def boundary_tick(self, k: int) -> int:
         """ACLK tick of physics step boundary ``k`` (:meth:`hil.loop.schedule.StepClock.tick`)."""
-        return self.step_clock.tick(k)
+        return self.steps.clock.tick(k)
 
     def _schedule(self, pacing) -> Schedule:
         """The run's sources and when each is next due (hil/loop/schedule.py)."""
-        clock, sps, faults, pilot = self.step_clock, self.steps_per_s, self.faults, self.pilot
+        steps, faults, pilot = self.steps, self.faults, self.pilot
+        clock, sps = steps.clock, steps.steps_per_s
         active: list = [Every(sps), AtTick(lambda k: pacing.wire.next_run_tick(), clock)]
         resets = faults.resets
         if resets is not None:
             active.append(AtStep(lambda k: _step_of(resets.next_s(), sps)))
         if pilot is not None:
             active.append(AtTick(lambda k: pilot.next_tick(clock.tick(k), k / sps), clock))
-        passive = [Every(self.v_period_steps), Every(self.state_period_steps)]
-        return Schedule(self.total_steps, active, passive,
+        passive = [Every(steps.v_period), Every(steps.state_period)]
+        return Schedule(steps.total, active, passive,
                         all_active=lambda: pilot is not None or (resets is not None and resets.next_s() is not None))
 
     def run(self) -> FlightResult:
@@ -166,13 +143,13 @@ class Bench:
         baud = self.cfg.board.baud
         pacing = self.pacing = (LockStep(board, baud, write_ahead=not self.faults.alters_rx) if board.lockstep
                                 else RealTime(board, baud, self.clock, wall_start))
-        dt_s = 1.0 / self.steps_per_s
+        total, dt_s = self.steps.total, 1.0 / self.steps.steps_per_s
         schedule = self._schedule(pacing)
         # Stepping several physics steps in one call is exact only while nothing in
         # between needs the host: a lock-step board, no per-step wind or GPS history.
         batch = pacing.batch and self.faults.wind is None and not self.gps.observes
         sc = self.cfg.scenario
-        writer.begin_track(_utc_start(sc.start_date, sc.start_utc), self.waypoints_lat_lon,
+        writer.begin_track(_utc_start(sc.start_date, sc.start_utc), self.recorder.waypoints()[1],
                            sc.name or writer.run_dir.name)
         try:
             self._apply_faults(0.0, EpochState(-1, 0.0))
@@ -183,7 +160,7 @@ class Bench:
             if got is not None:
                 self.absorb(got)
             k = 0
-            while k < self.total_steps:
+            while k < total:
                 sync = self._stop(k)                                   # 1.-3.
                 # Nothing is due before ``end`` but the passive ``stops``; a step whose
                 # barrier is awaited ends at the next boundary (its answer acts there).
@@ -196,10 +173,10 @@ class Bench:
                     self.absorb(got)
                 if crashed:
                     break           # into the ground: nothing after it is a flight
-            self.sim_ticks = writer.io_tick = self.boundary_tick(min(k, self.total_steps))
+            self.sim_ticks = writer.io_tick = self.boundary_tick(min(k, total))
             self.absorb(pacing.finish(self.sim_ticks))
-            if self._epoch is not None:
-                self._end_epoch(self._epoch)
+            if self.recorder.epoch is not None:
+                self._end_epoch()
         except (BoardFailure, LinkError) as exc:
             self.error = f"t = {self.sim_ticks / ACLK_HZ:.2f} s: {exc}"
             if isinstance(exc, LinkError):
@@ -216,7 +193,7 @@ class Bench:
             self.error = f"t = {self.sim_ticks / ACLK_HZ:.2f} s: interrupted"
             raise
         finally:
-            self.wall_seconds = self.clock.monotonic() - wall_start
+            self.recorder.wall_seconds = self.clock.monotonic() - wall_start
             self.recorder.states.flush()
             writer.flush()
             writer.write_summary(self.summary(complete=self.error is None))
@@ -225,13 +202,14 @@ class Bench:
     def _stop(self, k: int) -> int | None:
         """At boundary ``k``, do what is due: the GPS epoch, the hand-over, the states
         row. Returns the barrier to wait for after the step, or None."""
+        steps = self.steps
         b = self.boundary_tick(k)
-        t_s = k / self.steps_per_s
+        t_s = k / steps.steps_per_s
         self.sim_ticks = self.writer.io_tick = b
-        if k % self.steps_per_s == 0:
+        if k % steps.steps_per_s == 0:
             self._begin_epoch(k, b, t_s)
         sync = self._hand_over(k, b, t_s)
-        if k % self.state_period_steps == 0:
+        if k % steps.state_period == 0:
             self.recorder.states.add(t_s)
         return sync
 
@@ -241,19 +219,20 @@ class Bench:
         bytes on the wire from tick ``b`` (boundary ``k``)."""
         pacing = self.pacing
         assert pacing is not None       # set by run()
-        if self._epoch is not None:
-            self._end_epoch(self._epoch)
-        epoch = self._epoch = EpochState(self.epochs_done, t_s)
+        rec = self.recorder
+        if rec.epoch is not None:
+            self._end_epoch()
+        epoch = rec.epoch = EpochState(rec.epochs_done, t_s)
         self._apply_faults(t_s, epoch)
         world = self.world
         s = world.state
-        gps_epoch, data, ticks = self.gps.fix(k // self.steps_per_s, b, t_s, world)
+        gps_epoch, data, ticks = self.gps.fix(k // self.steps.steps_per_s, b, t_s, world)
         epoch.gps = gps_epoch
         epoch.fix_sent = bool(gps_epoch.sentences) and gps_epoch.fix_valid
         for sentence in gps_epoch.sentences:
             self.writer.nmea(sentence)
-        self.monitor.update(t_s, s[0], s[1])
-        epoch.truth = self.recorder.truth_at_fix()
+        rec.rows.monitor.update(t_s, s[0], s[1])
+        epoch.truth = rec.rows.truth_at_fix()
         pacing.fix_made(data, b, ticks)
 
     # -- 2. what the board is due --------------------------------------------------------------
@@ -291,12 +270,12 @@ class Bench:
                                          barrier=True)
                 await_last = urgent = True
         new = []
-        if k % self.v_period_steps == 0:
+        if k % self.steps.v_period == 0:
             new.append(iop.voltages_line(*self.world.adc_voltages()))
-        if faults.resets is not None and faults.resets.due((k + 1) / self.steps_per_s):
+        if faults.resets is not None and faults.resets.due((k + 1) / self.steps.steps_per_s):
             new.append(iop.RESET_LINE)
-            if self._epoch is not None:
-                self._epoch.faults.append("board_reset")
+            if self.recorder.epoch is not None:
+                self.recorder.epoch.faults.append("board_reset")
         if new:
             pacing.hand_lines(b, lines, new)
         if lines:
@@ -320,7 +299,7 @@ class Bench:
         One kernel call gives the state at each stop, where what is due is then done,
         and the envelope checked, as if each stretch had been a call of its own (same
         bits, same lines, same ticks, same order)."""
-        dt_s = 1.0 / self.steps_per_s
+        dt_s = 1.0 / self.steps.steps_per_s
         if not stops:
             return end, self._integrate(k * dt_s, end, end - k)
         stops = [*stops, end]
@@ -349,17 +328,17 @@ class Bench:
         of every such stretch, at least every analog update)."""
         world = self.world
         if self.faults.wind is not None:
-            world.wind_ned_mps = self.faults.wind.wind(t_s, self.wind_base)
-        world.step(1.0 / self.steps_per_s, n)
+            world.wind_ned_mps = self.faults.wind.wind(t_s)
+        world.step(1.0 / self.steps.steps_per_s, n)
         return self._reached_ground(k_end)
 
     def _reached_ground(self, k_end: int) -> bool:
         """Check the envelope at the end of a stretch (at step ``k_end``); True when the
         aircraft has reached the ground. Feeds a receiver with latency its history."""
         world = self.world
-        dt_s = 1.0 / self.steps_per_s
+        dt_s = 1.0 / self.steps.steps_per_s
         out = world.outputs()
-        crashed = self.envelope.check(k_end * dt_s, world.alt_msl_m(), out.alpha_rad, out.beta_rad, out.airspeed_mps)
+        crashed = self.recorder.envelope.check(k_end * dt_s, world.alt_msl_m(), out.alpha_rad, out.beta_rad, out.airspeed_mps)
         if self.gps.observes:
             self.gps.observe(k_end * dt_s, world)
         return crashed
@@ -403,21 +382,8 @@ class Bench:
             data = got.tx0 if self.faults.wire is None else self.faults.wire.from_board(t_s, got.tx0)
             self.writer.uart0_tx(data)
             for rec in self.recorder.downlink.feed(t_s, data):
-                if self.command_source == "telemetry":
-                    self._commands_from_telemetry(rec)
-
-    def _commands_from_telemetry(self, rec) -> None:
-        """Close the loop through the record's pitch/roll fields (no io link)."""
-        span = self._dac_vmax_v - self._dac_voffset_v
-
-        def split(angle_deg):
-            if angle_deg is None or not math.isfinite(angle_deg):
-                return 0.0, 0.0
-            v = span * math.sin(math.radians(angle_deg))
-            return (v, 0.0) if v >= 0 else (0.0, -v)
-        pp, pm = split(rec.pitch_cmd_deg)
-        bp, bm = split(rec.roll_cmd_deg)
-        self.world.dac_override_v = (pp, bp, pm, bm)
+                if self.commands is not None:
+                    self.commands.apply(rec)
 
     # -- faults ------------------------------------------------------------------------------
     def _apply_faults(self, t_s: float, epoch: EpochState) -> None:
@@ -428,34 +394,59 @@ class Bench:
         epoch.faults.extend(self.faults.active(t_s))
 
     # -- the epoch's row -----------------------------------------------------------------------
-    def _end_epoch(self, epoch: EpochState) -> None:
+    def _end_epoch(self) -> None:
         """The epoch's row; a board silent for too many fixes ends the run."""
-        self.recorder.end_epoch(epoch, self._interim)
-        done = self.recorder.no_tlm_epochs
-        if done >= self.cfg.board.no_telemetry_timeout_epochs:
-            raise BoardFailure(f"no telemetry record for {done} fixes in a row")
+        assert self.recorder.epoch is not None     # an epoch has begun
+        index = self.recorder.epoch.index
+        self.recorder.end_epoch(self._interim)
+        silent = self.recorder.downlink.silent_fixes
+        if silent >= self.cfg.board.no_telemetry_timeout_epochs:
+            raise BoardFailure(f"no telemetry record for {silent} fixes in a row")
         if self.progress is not None:
-            self.progress(epoch.index + 1, self.n_epochs)
+            self.progress(index + 1, self.n_epochs)
 
     # -- the result ----------------------------------------------------------------------------
     def result(self, complete: bool) -> FlightResult:
         """What the flight has produced so far (``complete``: it reached its end)."""
-        cfg = self.cfg
+        board = self.board
         return self.recorder.result(
             complete, error=self.error,
-            board={"kind": cfg.board.kind, "lockstep": self.board.lockstep,
-                   "command_source": self.command_source, "pid": self.board.pid},
-            sim_ticks=self.sim_ticks, wall_seconds=self.wall_seconds,
-            waypoints=self.waypoints, waypoints_lat_lon=self.waypoints_lat_lon,
-            faults_injected=self.faults.injected,
+            board={"kind": self.cfg.board.kind, "lockstep": board.lockstep,
+                   "command_source": "dac" if self.commands is None else "telemetry", "pid": board.pid},
+            sim_ticks=self.sim_ticks, faults_injected=self.faults.injected,
             lateness_s=self.pacing.lateness_s if self.pacing is not None else (),
-            startup_seconds=self.startup_seconds,
-            capture=self.gps.capture.summary() if self.gps.capture is not None else None,
-            crashed_at_s=self.envelope.crashed_at_s, envelope_exceedances=self.envelope.exceedances)
+            capture=self.gps.capture.summary() if self.gps.capture is not None else None)
 
     def summary(self, complete: bool) -> dict:
         """summary.json of the flight so far."""
         return build_summary(self.result(complete), self.cfg.criteria)
+
+
+class TelemetryCommands:
+    """The loop closed through the telemetry record's pitch and roll commands (a board
+    without an io link): each record's angles become the four DAC voltages the
+    firmware's actuate functions would have written.
+
+    Parameters
+    ----------
+    world : hil.world.World
+    vmax_v, voffset_v : float
+        The firmware's actuate constants (V).
+    """
+
+    def __init__(self, world, vmax_v: float, voffset_v: float):
+        self.world, self.span_v = world, vmax_v - voffset_v
+
+    def _split(self, angle_deg) -> tuple[float, float]:
+        if angle_deg is None or not math.isfinite(angle_deg):
+            return 0.0, 0.0
+        v = self.span_v * math.sin(math.radians(angle_deg))
+        return (v, 0.0) if v >= 0 else (0.0, -v)
+
+    def apply(self, rec) -> None:
+        pp, pm = self._split(rec.pitch_cmd_deg)
+        bp, bm = self._split(rec.roll_cmd_deg)
+        self.world.dac_override_v = (pp, bp, pm, bm)
 
 
 def _utc_start(start_date: str, start_utc: str) -> datetime.datetime:

@@ -203,18 +203,18 @@ class IrFaults:
 
 
 class WindFaults:
-    """Wind steps and gusts on top of the steady wind."""
+    """Wind steps and gusts on top of the steady wind ``base_ned_mps`` (m/s, NED)."""
 
-    def __init__(self, f):
-        self.cfg = f
+    def __init__(self, f, base_ned_mps: tuple = (0.0, 0.0, 0.0)):
+        self.cfg, self.base_ned_mps = f, base_ned_mps
 
     @property
     def varies(self) -> bool:
         return bool(self.cfg.wind_step or self.cfg.wind_gust)
 
-    def wind(self, t_s: float, base_ned_mps: tuple) -> tuple:
+    def wind(self, t_s: float) -> tuple:
         """Wind (m/s, NED) at ``t_s``: the steady wind plus steps taken and gusts blowing."""
-        n, e, d = base_ned_mps
+        n, e, d = self.base_ned_mps
         for w in self.cfg.wind_step:
             if t_s >= w.t_s:
                 n, e, d = n + w.north_mps, e + w.east_mps, d + w.down_mps
@@ -259,15 +259,18 @@ class FaultPlan:
         Scenario seed; each fault kind draws from its own stream of it.
     ir_noise_v : float
         ``[ir] noise_v``.
+    wind_ned_mps : tuple
+        The steady wind (m/s, NED) the wind faults add to.
     """
 
-    def __init__(self, faults=None, seed: int = 0, ir_noise_v: float = 0.0):
+    def __init__(self, faults=None, seed: int = 0, ir_noise_v: float = 0.0,
+                 wind_ned_mps: tuple = (0.0, 0.0, 0.0)):
         self.cfg = faults
         self.injected: list[dict] = [] if faults is None else faults.schedule()
         on = faults is not None
         self.wire = WireFaults(faults, seed) if on else None
         self.ir = IrFaults(faults, ir_noise_v) if on else None
-        wind = WindFaults(faults) if on else None
+        wind = WindFaults(faults, wind_ned_mps) if on else None
         self.wind = wind if wind is not None and wind.varies else None
         self.resets = BoardResets(faults) if on and faults.board_reset else None
 
@@ -277,7 +280,9 @@ class FaultPlan:
 
     @classmethod
     def from_config(cls, cfg) -> "FaultPlan":
-        return cls(cfg.faults if cfg.faults.any() else None, cfg.scenario.seed, cfg.ir.noise_v)
+        from hil.compose import wind_ned_mps
+        return cls(cfg.faults if cfg.faults.any() else None, cfg.scenario.seed, cfg.ir.noise_v,
+                   wind_ned_mps(cfg))
 
     def receiver(self, receiver):
         """``receiver`` with its faults (itself when the run has none)."""

@@ -154,8 +154,7 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
                 write_run_report(run_dir, cfg)   # report.html (docs/ci.md)
             return RunResult(summary, run_dir, summary["error"], [], time.monotonic() - t0)
         startup = time.monotonic() - t0
-        bench = Bench(cfg, board, writer, faults=FaultPlan.from_config(cfg))
-        bench.startup_seconds = startup
+        bench = Bench(cfg, board, writer, faults=FaultPlan.from_config(cfg), startup_seconds=startup)
         if hasattr(board, "attach_world"):
             board.attach_world(bench.world)     # the design board's "truth" measurements
         if progress == "bar":

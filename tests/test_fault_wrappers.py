@@ -58,11 +58,12 @@ def test_a_reset_is_due_once_and_then_no_more():
 
 
 def test_a_gust_is_one_minus_cosine_over_its_window():
-    p, _ = plan("faults.wind_gust=[{start_s=4, end_s=8, east_mps=6}]")
-    # At the middle of the window the full amplitude; a quarter in, half of it.
-    assert p.wind.wind(6.0, (0.0, 0.0, 0.0)) == (0.0, 6.0, 0.0)
-    assert math.isclose(p.wind.wind(5.0, (1.0, 0.0, 0.0))[1], 3.0, rel_tol=1e-12)
-    assert p.wind.wind(8.0, (1.0, 2.0, 3.0)) == (1.0, 2.0, 3.0)
+    p, _ = plan("wind.north_mps=1", "faults.wind_gust=[{start_s=4, end_s=8, east_mps=6}]")
+    # At the middle of the window the full amplitude; a quarter in, half of it; on top
+    # of the steady [wind].
+    assert p.wind.wind(6.0) == (1.0, 6.0, 0.0)
+    assert math.isclose(p.wind.wind(5.0)[1], 3.0, rel_tol=1e-12)
+    assert p.wind.wind(8.0) == (1.0, 0.0, 0.0)
 
 
 def test_ir_faults_go_into_the_world_with_noise_in_quadrature():

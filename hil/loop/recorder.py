@@ -11,9 +11,11 @@ from __future__ import annotations
 import hashlib
 import math
 from array import array
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from hil.envelope import EnvelopeMonitor
 from hil.loop.rows import StateRow
 from hil.report.summary import FlightResult, PatternStats
 from hil.report.writer import EpochRow
@@ -21,6 +23,17 @@ from hil.telemetry import Calibration, TelemetryDecoder
 
 #: Wall-clock seconds at least between two interim summaries (every 10 epochs otherwise).
 INTERIM_SUMMARY_S = 1.0
+
+
+@dataclass
+class EpochState:
+    """What one GPS epoch collected, for its epochs.csv row."""
+    index: int
+    t_s: float
+    fix_sent: bool = False
+    gps: object = None
+    faults: list = field(default_factory=list)
+    truth: dict = field(default_factory=dict)
 
 
 class Findings:
@@ -62,6 +75,7 @@ class Downlink:
         self.records = 0
         self.in_epoch: list = []        # this epoch's records
         self.calibrations: list[dict] = []
+        self.silent_fixes = 0           # fixes in a row without a record
 
     def feed(self, t_s: float, data: bytes) -> list:
         """Take bytes that arrived at ``t_s``; returns the telemetry records completed."""
@@ -129,40 +143,27 @@ def _diff(a, b):
     return a - b
 
 
-class EpochRecorder:
-    """Rows, figures and the result of one run.
+class EpochRows:
+    """The epochs.csv rows: truth at the fix, then what the board answered to it.
 
     Parameters
     ----------
-    cfg : hil.config.BenchConfig
-    writer : hil.report.writer.RunWriter
     world : hil.world.World
     monitor : hil.guidance.WaypointMonitor
-    frame : hil.earth.LocalFrame
     pilot : hil.pilot.session.PilotSession or None
     has_io : bool
         The board has an io link (the DAC commands are known).
-    clock : object with ``monotonic()``
-        For the interim summaries' rate.
+    dac_v : (vmax_v, voffset_v)
+        The firmware's actuate constants.
+    h_d_m : float
+        The altitude set point (m MSL).
     """
 
-    def __init__(self, cfg, writer, world, monitor, frame, pilot, has_io: bool, clock):
-        self.cfg, self.writer, self.world, self.monitor = cfg, writer, world, monitor
-        self.pilot, self.has_io, self.clock = pilot, has_io, clock
-        fw = cfg.firmware
-        self.states = StatesLog(world, frame, writer, (fw.vmax_v, fw.voffset_v))
-        self.downlink = Downlink(fw.framing)
-        self.findings = Findings()
-        self.stats = PatternStats(len(monitor.waypoints_ne_m) - 1)
-        self.epochs_done = 0
-        #: The row of the last epoch ended (for hooks called after each epoch); earlier
-        #: rows are in epochs.csv only.
-        self.last_epoch_row: EpochRow | None = None
-        self.no_tlm_epochs = 0
+    def __init__(self, world, monitor, pilot, has_io: bool, dac_v: tuple[float, float], h_d_m: float):
+        self.world, self.monitor, self.pilot = world, monitor, pilot
+        self.has_io, self.dac_v, self.h_d_m = has_io, dac_v, h_d_m
         # What the pilot's report needs of the epochs (the fixes), kept compact.
         self._fixes = array("d"), array("q")
-        self._logs_due = False
-        self._interim_at = -math.inf    # wall clock of the last interim summary
 
     def truth_at_fix(self) -> dict:
         """The epoch row's truth columns, taken at the fix instant."""
@@ -174,14 +175,14 @@ class EpochRecorder:
             "cross_track_m": mon.cross_track_m(s[0], s[1]),
             "path_distance_m": mon.path_distance_m(s[0], s[1]),
             "course_desired_deg": math.degrees(mon.desired_course_rad(s[0], s[1])) % 360.0,
-            "alt_desired_m": self.cfg.firmware.h_d_m,
+            "alt_desired_m": self.h_d_m,
             "north_m": s[0], "east_m": s[1], "course_deg": math.degrees(out.course_rad) % 360.0,
             "alt_msl_m": w.alt_msl_m(), "phi_deg": math.degrees(s[3]),
             "theta_deg": math.degrees(s[4]),
         }
 
     def _answer_columns(self, last, pitch_dac, roll_dac) -> dict:
-        """The epoch row's columns from the last telemetry record of the epoch."""
+        """The columns from the last telemetry record of the epoch."""
         if last is None:
             return {}
         answer = {
@@ -197,20 +198,11 @@ class EpochRecorder:
             answer["dac_minus_tlm_roll_deg"] = _diff(roll_dac, last.roll_cmd_deg)
         return answer
 
-    def end_epoch(self, epoch, interim) -> EpochRow:
-        """Write the epoch's row (:class:`hil.bench.EpochState`): truth at the fix, then
-        what the board answered to it (``interim``: see :meth:`flush_logs`)."""
-        tlm, self.downlink.in_epoch = self.downlink.in_epoch, []
-        findings, self.findings.in_epoch = self.findings.in_epoch, 0
-        pitch_dac, roll_dac = self.world.commanded_angles_deg(*self.states.dac_v)
-        # While the pilot has the line low, a silent downlink is what thesis 7.3 asks for.
-        pilot = self.pilot
-        silence_ok = pilot is not None and pilot.line_low_between(epoch.t_s, epoch.t_s + 1.0)
-        if epoch.fix_sent and not tlm and not silence_ok:
-            self.no_tlm_epochs += 1
-        elif tlm:
-            self.no_tlm_epochs = 0
-        g, io = epoch.gps, self.has_io
+    def row(self, epoch, tlm: list, findings: int) -> EpochRow:
+        """The row of ``epoch`` (:class:`EpochState`), its records ``tlm`` and
+        its count of findings."""
+        pitch_dac, roll_dac = self.world.commanded_angles_deg(*self.dac_v)
+        g, io, pilot = epoch.gps, self.has_io, self.pilot
         row = EpochRow(
             t_s=epoch.t_s, fix_sent=int(epoch.fix_sent),
             gps_lat_deg=getattr(g, "lat_deg", None), gps_lon_deg=getattr(g, "lon_deg", None),
@@ -220,36 +212,14 @@ class EpochRecorder:
             tlm_records=len(tlm), faults=";".join(epoch.faults), findings=findings,
             **self._answer_columns(tlm[-1] if tlm else None, pitch_dac, roll_dac),
             **(pilot.epoch_columns(epoch.t_s) if pilot is not None else {}))
-        self.epochs_done += 1
-        self.last_epoch_row = row
         if pilot is not None and row.fix_sent:
             self._fixes[0].append(row.t_s)
             self._fixes[1].append(row.tlm_records)
-        self.stats.add(row, self.monitor.switches)
-        self.flush_logs(interim)    # anything the last epoch left (a fix without an answer)
-        self.writer.epoch_row(row)
-        self.writer.flush()
-        self._logs_due = True
         return row
 
-    def flush_logs(self, interim) -> None:
-        """Write the states rows logged so far (the costly part of logging: derived
-        outputs, geodetic conversion, CSV text) and, every 10 epochs (at most once a
-        wall-clock second), ``interim()``'s summary. Runs while the board works on the
-        next fix's answer, or at the latest at the next epoch's end; epochs.csv and the
-        captures are flushed at each epoch's end."""
-        if not self._logs_due:
-            return
-        self._logs_due = False
-        self.states.flush()
-        self.writer.flush_states()
-        if self.epochs_done % 10 == 0:
-            now = self.clock.monotonic()
-            # For a reader watching the run, or one that is killed: at most once a
-            # second of wall clock (a file replaced costs more than ten epochs' logs).
-            if now - self._interim_at >= INTERIM_SUMMARY_S:
-                self._interim_at = now
-                self.writer.write_summary(interim())
+    def silence_expected(self, t_s: float) -> bool:
+        """While the pilot has the line low, a silent downlink is what thesis 7.3 asks for."""
+        return self.pilot is not None and self.pilot.line_low_between(t_s, t_s + 1.0)
 
     def pilot_override(self) -> dict | None:
         """The safety pilot's report, from the fixes kept for it."""
@@ -258,16 +228,110 @@ class EpochRecorder:
         fixes = [{"t_s": t, "fix_sent": 1, "tlm_records": n} for t, n in zip(*self._fixes)]
         return self.pilot.summary(fixes)
 
+
+class Interim:
+    """Interim summaries for a reader watching the run, or one that is killed: every 10
+    epochs, at most once a wall-clock second (a file replaced costs more than ten
+    epochs' logs)."""
+
+    def __init__(self, clock, writer):
+        self.clock, self.writer = clock, writer
+        self._at = -math.inf        # wall clock of the last one
+
+    def maybe(self, epochs_done: int, summary) -> None:
+        if epochs_done % 10 == 0:
+            now = self.clock.monotonic()
+            if now - self._at >= INTERIM_SUMMARY_S:
+                self._at = now
+                self.writer.write_summary(summary())
+
+
+class EpochRecorder:
+    """Rows, figures and the result of one run.
+
+    Parameters
+    ----------
+    cfg : hil.config.BenchConfig
+    writer : hil.report.writer.RunWriter
+    rows : EpochRows
+    states : StatesLog
+    envelope : hil.envelope.EnvelopeMonitor
+        The ground and the airframe model's validity envelope (its figures).
+    clock : object with ``monotonic()``
+        For the interim summaries' rate.
+    """
+
+    def __init__(self, cfg, writer, rows: EpochRows, states: StatesLog, envelope: EnvelopeMonitor, clock):
+        self.cfg, self.writer, self.rows, self.states, self.envelope = cfg, writer, rows, states, envelope
+        self.downlink = Downlink(cfg.firmware.framing)
+        self.findings = Findings()
+        self.stats = PatternStats(len(rows.monitor.waypoints_ne_m) - 1)
+        self.interim = Interim(clock, writer)
+        #: The epoch being recorded, None before the first.
+        self.epoch: EpochState | None = None
+        self.epochs_done = 0
+        #: The row of the last epoch ended (for hooks called after each epoch); earlier
+        #: rows are in epochs.csv only.
+        self.last_epoch_row: EpochRow | None = None
+        #: Board start-up (s), for the summary, when whoever started the board says;
+        #: the run's wall-clock time (s) once it has ended.
+        self.startup_seconds: float | None = None
+        self.wall_seconds = 0.0
+        self._logs_due = False
+
+    def end_epoch(self, summary) -> EpochRow:
+        """Write the row of :attr:`epoch` (``summary``: see :meth:`flush_logs`)."""
+        epoch, dl = self.epoch, self.downlink
+        assert epoch is not None        # an epoch has begun
+        tlm, dl.in_epoch = dl.in_epoch, []
+        findings, self.findings.in_epoch = self.findings.in_epoch, 0
+        if epoch.fix_sent and not tlm and not self.rows.silence_expected(epoch.t_s):
+            dl.silent_fixes += 1
+        elif tlm:
+            dl.silent_fixes = 0
+        row = self.rows.row(epoch, tlm, findings)
+        self.epochs_done += 1
+        self.last_epoch_row = row
+        self.stats.add(row, self.rows.monitor.switches)
+        self.flush_logs(summary)    # anything the last epoch left (a fix without an answer)
+        self.writer.epoch_row(row)
+        self.writer.flush()
+        self._logs_due = True
+        return row
+
+    def flush_logs(self, summary) -> None:
+        """Write the states rows logged so far (the costly part of logging: derived
+        outputs, geodetic conversion, CSV text) and, now and then, ``summary()`` as the
+        interim summary (:class:`Interim`). Runs while the board works on the next fix's
+        answer, or at the latest at the next epoch's end; epochs.csv and the captures are
+        flushed at each epoch's end."""
+        if not self._logs_due:
+            return
+        self._logs_due = False
+        self.states.flush()
+        self.writer.flush_states()
+        self.interim.maybe(self.epochs_done, summary)
+
+    def waypoints(self) -> tuple[list, list]:
+        """The scored path: [north_m, east_m] and [lat_deg, lon_deg] of each waypoint."""
+        ne = self.rows.monitor.waypoints_ne_m
+        frame = self.states.frame
+        return [list(w) for w in ne], [list(frame.ned_to_geodetic(n, e, 0.0)[:2]) for n, e in ne]
+
     def result(self, complete: bool, **loop) -> FlightResult:
         """The flight so far; ``loop``: the FlightResult fields the loop knows (board,
-        clock, error, faults, envelope, ...)."""
-        cfg, dec, dl = self.cfg, self.downlink.decoder.counters, self.downlink
+        clock, error, faults, waypoints, ...)."""
+        cfg, dl, env = self.cfg, self.downlink, self.envelope
+        dec = dl.decoder.counters
         sc = cfg.scenario
         return FlightResult(
             scenario=sc.name, complete=complete, epochs=self.epochs_done,
             start_utc_iso=f"{sc.start_date}T{sc.start_utc}Z", h_d_m=cfg.firmware.h_d_m,
-            waypoint_switches=list(self.monitor.switches), stats=self.stats,
+            waypoint_switches=list(self.rows.monitor.switches), stats=self.stats,
             telemetry_records=dl.records, telemetry_errors=dec.rejected_spans,
             telemetry_resyncs=dec.resyncs, calibration_packets=list(dl.calibrations),
             firmware_findings=list(self.findings.entries), uart0_tx_sha256=dl.tx_hash.hexdigest(),
-            pilot_override=self.pilot_override(), **loop)
+            waypoints=self.waypoints()[0], waypoints_lat_lon=self.waypoints()[1],
+            pilot_override=self.rows.pilot_override(), startup_seconds=self.startup_seconds,
+            wall_seconds=self.wall_seconds, crashed_at_s=env.crashed_at_s,
+            envelope_exceedances=env.exceedances, **loop)

@@ -53,6 +53,36 @@ class StepClock:
 
 
 @dataclass(frozen=True)
+class Steps:
+    """The run's step counts: ``steps_per_s`` (1 / dt_s), ``total`` (the flight's last
+    boundary), and the periods in steps of the analog updates and the states rows."""
+    steps_per_s: int
+    total: int
+    v_period: int
+    state_period: int
+
+    @classmethod
+    def of(cls, cfg) -> "Steps":
+        """From ``[scenario]``, ``[ir] update_hz`` and ``[output]`` (the configuration
+        guarantees the rates divide the step rate; no states rows at all, but the
+        first, when the logs are not written)."""
+        sps = round(1.0 / cfg.scenario.dt_s)
+        total = round(cfg.scenario.duration_s * sps)
+        out = cfg.output
+        state_period = max(1, round(sps / out.states_rate_hz)) if out.logs else total + 1
+        return cls(sps, total, round(sps / cfg.ir.update_hz), state_period)
+
+    @property
+    def clock(self) -> StepClock:
+        return StepClock(self.steps_per_s)
+
+    @property
+    def n_epochs(self) -> int:
+        """GPS epochs of the flight (one a second, the last one possibly short)."""
+        return -(-self.total // self.steps_per_s)
+
+
+@dataclass(frozen=True)
 class Every:
     """A source due every ``period_steps`` boundaries (from boundary 0)."""
     period_steps: int
