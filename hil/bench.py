@@ -178,16 +178,7 @@ class Bench:
             if self.recorder.epoch is not None:
                 self._end_epoch()
         except (BoardFailure, LinkError) as exc:
-            self.error = f"t = {self.sim_ticks / ACLK_HZ:.2f} s: {exc}"
-            if isinstance(exc, LinkError):
-                # A closed pty often is the first sign of a dead board process: say which.
-                self._settle_exit()
-                how = board.exit_status()
-                if how is not None:
-                    self.error += f" (the board process {how})"
-            tail = board.stderr_tail()
-            if tail:
-                self.error += "\nboard stderr (last lines):\n" + tail
+            self.error = self._failure(exc)
             raise
         except BaseException:
             self.error = f"t = {self.sim_ticks / ACLK_HZ:.2f} s: interrupted"
@@ -342,6 +333,22 @@ class Bench:
         if self.gps.observes:
             self.gps.observe(k_end * dt_s, world)
         return crashed
+
+    def _failure(self, exc: BoardFailure | LinkError) -> str:
+        """The run's error for a board or link failure: when, what, and how the board
+        process ended and what it last wrote, where known."""
+        board = self.board
+        error = f"t = {self.sim_ticks / ACLK_HZ:.2f} s: {exc}"
+        if isinstance(exc, LinkError):
+            # A closed pty often is the first sign of a dead board process: say which.
+            self._settle_exit()
+            how = board.exit_status()
+            if how is not None:
+                error += f" (the board process {how})"
+        tail = board.stderr_tail()
+        if tail:
+            error += "\nboard stderr (last lines):\n" + tail
+        return error
 
     def _settle_exit(self) -> None:
         """Give a board process whose links just closed a moment to be reaped."""
