@@ -42,9 +42,10 @@ class StateRow(NamedTuple):
     lat_deg: Annotated[float, Column("deg", "%.9f")] = 0.0
     lon_deg: Annotated[float, Column("deg", "%.9f")] = 0.0
 
-    def at(self, lat_deg: float, lon_deg: float) -> "StateRow":
-        """The row with its geodetic position (deg), the record's last two columns."""
-        return tuple.__new__(StateRow, (*self[:-2], lat_deg, lon_deg))
+    def at(self, lat_deg: float, lon_deg: float) -> tuple:
+        """The row's values with its geodetic position (deg, the last two columns), as
+        the writer takes them: a plain tuple in column order."""
+        return self[:-2] + (lat_deg, lon_deg)
 
 
 #: Each column's unit and format, in the row's order.

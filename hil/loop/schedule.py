@@ -55,11 +55,13 @@ class StepClock:
 @dataclass(frozen=True)
 class Steps:
     """The run's step counts: ``steps_per_s`` (1 / dt_s), ``total`` (the flight's last
-    boundary), and the periods in steps of the analog updates and the states rows."""
+    boundary), the periods in steps of the analog updates and the states rows, and the
+    clock of their boundaries."""
     steps_per_s: int
     total: int
     v_period: int
     state_period: int
+    clock: StepClock
 
     @classmethod
     def of(cls, cfg) -> "Steps":
@@ -70,11 +72,7 @@ class Steps:
         total = round(cfg.scenario.duration_s * sps)
         out = cfg.output
         state_period = max(1, round(sps / out.states_rate_hz)) if out.logs else total + 1
-        return cls(sps, total, round(sps / cfg.ir.update_hz), state_period)
-
-    @property
-    def clock(self) -> StepClock:
-        return StepClock(self.steps_per_s)
+        return cls(sps, total, round(sps / cfg.ir.update_hz), state_period, StepClock(sps))
 
     @property
     def n_epochs(self) -> int:
