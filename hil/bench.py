@@ -240,7 +240,9 @@ class Bench:
         # The F2012's line edges due by now go to the board at their own ticks, between
         # the uart0 bytes before and after them, each with a barrier (hil/pilot).
         edges = self.pilot.hand_over(b, t_s, self.world) if self.pilot is not None else ()
-        for until, edge in (*((e.tick - 1, e) for e in edges), (b, None)):
+        due: list = [(e.tick - 1, e) for e in edges]
+        due.append((b, None))
+        for until, edge in due:
             for start, end in pacing.due_runs(until):
                 data = wire.data[start:end]
                 if faults.wire is not None:

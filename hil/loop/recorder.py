@@ -109,13 +109,22 @@ class StatesLog:
         self.dac_v = dac_v
         self._rows: list[StateRow] = []
         self._down_m: list[float] = []
+        self._commands: tuple = (None, None)    # (DAC outputs, the commands they stand for)
+
+    def _commanded_deg(self) -> tuple[float, float]:
+        """Pitch and bank commands of the DAC outputs (deg); they hold over stretches of
+        many rows, so they are converted again only when the outputs change."""
+        outputs = self.world.dac_outputs_v()
+        if outputs != self._commands[0]:
+            self._commands = outputs, self.world.commanded_angles_deg(*self.dac_v)
+        return self._commands[1]
 
     def add(self, t_s: float) -> None:
         """The row of the state now (at ``t_s``)."""
         w = self.world
         s = w.state
         out = w.outputs()
-        pitch_cmd, roll_cmd = w.commanded_angles_deg(*self.dac_v)
+        pitch_cmd, roll_cmd = self._commanded_deg()
         deg = math.degrees
         c = w.controls
         self._rows.append(StateRow(

@@ -136,13 +136,20 @@ class Schedule:
         self.all_active = all_active
 
     def _next(self, sources: list, k: int) -> int:
-        steps = (s.next_step(k) for s in sources)
-        return min((s for s in steps if s is not None), default=self.total_steps)
+        """The first boundary after ``k`` at which one of ``sources`` is due (at most the end)."""
+        nxt = self.total_steps
+        for source in sources:
+            step = source.next_step(k)
+            if step is not None and step < nxt:
+                nxt = step
+        return nxt
 
     def stretch(self, k: int) -> tuple[int, list[int]]:
         """From boundary ``k``: the boundary to integrate to, and the passive stops before it."""
         if self.all_active():
-            return min(self.total_steps, self._next(self.active + self.passive, k)), []
-        end = min(self.total_steps, self._next(self.active, k))
-        stops = sorted({j for p in self.passive for j in range(p.next_step(k), end, p.period_steps)})
-        return end, stops
+            return self._next(self.active + self.passive, k), []
+        end = self._next(self.active, k)
+        stops: set[int] = set()
+        for p in self.passive:
+            stops.update(range(p.next_step(k), end, p.period_steps))
+        return end, sorted(stops)
