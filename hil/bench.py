@@ -35,18 +35,14 @@ from hil.link import io_protocol as iop
 from hil.loop.gps import GpsSource
 from hil.loop.pacing import LockStep, RealTime
 from hil.loop.recorder import EpochRecorder, EpochRows, EpochState, StatesLog
-from hil.loop.schedule import AtStep, AtTick, Every, Schedule, Steps
+from hil.loop.schedule import AtStep, AtTick, Every, Schedule, Steps, flight_steps
 from hil.pilot import PILOT_PIN, pilot_session
 from hil.report.summary import FlightResult, build_summary
 from hil.report.writer import EpochRow
 from hil.sensors.gps import ACLK_HZ
 from hil.world import World
 
-
-def flight_steps(scenario) -> tuple[int, int]:
-    """(physics steps per second, steps of the whole flight) of ``[scenario]``."""
-    steps_per_s = round(1.0 / scenario.dt_s)
-    return steps_per_s, round(scenario.duration_s * steps_per_s)
+__all__ = ["Bench", "EpochState", "TelemetryCommands", "flight_steps"]
 
 
 # -- the loop -----------------------------------------------------------------------------------
