@@ -12,198 +12,37 @@ At each physics step boundary (10 ms by default) the loop
 5. after the run that completes a fix, reads the board's answer: DAC7512 frames (new
    commands, in effect from the next step), telemetry bytes, findings.
 
-How time reaches the board is its pacing's business: :class:`LockStep` moves the board's
-clock with ``T`` lines and waits on ``S`` barriers, so nothing depends on the wall clock;
-:class:`RealTime` sleeps to each step boundary and measures how late it was.
+How time reaches the board is its pacing's business (:mod:`hil.loop.pacing`):
+``LockStep`` moves the board's clock with ``T`` lines and waits on ``S`` barriers
+(through the board exchange, the only owner of both), so nothing depends on the wall
+clock; ``RealTime`` sleeps to the end of each step and measures how late it was.
 docs/bench.md tells the whole story.
 """
 from __future__ import annotations
 
-import bisect
-import dataclasses
 import datetime
-import hashlib
 import math
 import time
-from array import array
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from hil.boards import BoardFailure, BoardHandle, Collected
-from hil.compose import envelope_limits, gps_config, waypoint_monitor
+from hil.compose import envelope_limits, waypoint_monitor
 from hil.earth import LocalFrame
 from hil.envelope import EnvelopeMonitor
 from hil.link import LinkError
 from hil.link import io_protocol as iop
+from hil.loop.gps import GpsSource
+from hil.loop.pacing import LockStep, RealTime
+from hil.loop.recorder import EpochRecorder, EpochRows, EpochState, StatesLog
+from hil.loop.schedule import AtStep, AtTick, Every, Schedule, Steps, flight_steps
 from hil.pilot import PILOT_PIN, pilot_session
-from hil.report.summary import FlightResult, PatternStats, build_summary
+from hil.report.summary import FlightResult, build_summary
 from hil.report.writer import EpochRow
-from hil.sensors.gps import ACLK_HZ, GpsReceiver, byte_schedule
-from hil.telemetry import Calibration, TelemetryDecoder
+from hil.sensors.gps import ACLK_HZ
 from hil.world import World
 
-
-def flight_steps(scenario) -> tuple[int, int]:
-    """(physics steps per second, steps of the whole flight) of ``[scenario]``."""
-    steps_per_s = round(1.0 / scenario.dt_s)
-    return steps_per_s, round(scenario.duration_s * steps_per_s)
-
-
-@dataclass
-class EpochState:
-    """What one GPS epoch collected, for its epochs.csv row."""
-    index: int
-    t_s: float
-    fix_sent: bool = False
-    gps: object = None
-    faults: list = field(default_factory=list)
-    truth: dict = field(default_factory=dict)
-
-
-#: Wall-clock seconds at least between two interim summaries (every 10 epochs otherwise).
-INTERIM_SUMMARY_S = 1.0
-
-
-# -- pacing: how time and bytes reach the board ----------------------------------------------
-
-class LockStep:
-    """A board whose clock is the host's: ``T`` lines move it, ``S`` barriers say when it
-    has reacted. The run is the same bytes at any speed, and steps with nothing due in
-    between may be integrated in one call.
-
-    Parameters
-    ----------
-    board : BoardHandle
-    """
-
-    lockstep = True
-    #: Several physics steps may run in one call.
-    batch = True
-    #: io lines that need no answer wait for the next barrier and share its write.
-    hold_lines = True
-
-    def __init__(self, board: BoardHandle, write_ahead: bool = True):
-        self.board = board
-        self.board_tick = 0      # the board's clock, as far as the loop has moved it
-        self.released = 0        # uart0 bytes handed over (barriers count these)
-        self.write_ahead = write_ahead
-
-    @property
-    def lateness_s(self):
-        return ()
-
-    def boot(self, bench: "Bench") -> None:
-        """Power the board on on the bench, level and still, for ``board.boot_s``: its
-        start-up calibration is done before the first fix."""
-        board = self.board
-        boot_s = bench.cfg.board.boot_s
-        if boot_s > 0:
-            board.send_io_lines([iop.voltages_line(*bench.world.adc_voltages()),
-                                 iop.ticks_line(round(boot_s * ACLK_HZ)),
-                                 iop.sync_line(self.released)])
-            bench.absorb(board.collect(until_sync=self.released))
-
-    def wait_for(self, t_s: float) -> None:
-        """Nothing to wait for: the board's time is what the loop says it is."""
-
-    def queue(self, data: bytes) -> None:
-        """A fix's bytes, as they are made. The board takes uart0 bytes only up to a
-        barrier's count, so when no fault changes them on the way they go onto the pty
-        at once, in one write, and the barriers release them run by run. The last
-        second's held lines share the write of the first sentence's end; a second
-        without bytes sends them now, so that they never pile up over a silence."""
-        if not data:
-            self.board.send_io_lines([])
-        elif self.write_ahead:
-            self.board.send_uart0(data)
-
-    def due_runs(self, wire: "_Wire", tick: int) -> list:
-        return wire.due_runs(tick)
-
-    def release(self, data: bytes) -> None:
-        """Hand over a run of uart0 bytes (written now unless written ahead)."""
-        if not self.write_ahead:
-            self.board.send_uart0(data)
-        self.released += len(data)
-
-    def clock_to(self, tick: int, lines: list) -> None:
-        """Add the ``T`` line that brings the board's clock to ``tick`` (if it is behind)."""
-        if tick > self.board_tick:
-            lines.append(iop.ticks_line(tick - self.board_tick))
-            self.board_tick = tick
-
-    def barrier(self, lines: list) -> int:
-        """Add an ``S`` barrier after the uart0 bytes handed over so far; returns its count."""
-        lines.append(iop.sync_line(self.released))
-        return self.released
-
-    def answer(self, sync: int | None, idle, last_barrier: bool = False) -> Collected | None:
-        """The board's answer to barrier ``sync`` (``idle`` runs while it works), or None
-        when the step set no barrier to wait for; ``last_barrier``: to the last barrier
-        sent (barriers with no uart0 bytes between them share a count)."""
-        if sync is None:
-            return None
-        return self.board.collect(until_sync=sync, idle=idle, last_barrier=last_barrier)
-
-    def finish(self, end_tick: int) -> Collected:
-        """Bring the board to the end time and collect whatever it still had to say."""
-        board = self.board
-        board.send_io_lines([iop.ticks_line(end_tick - self.board_tick), iop.sync_line(self.released)])
-        return board.collect(until_sync=self.released)
-
-
-class RealTime:
-    """A board with its own clock: each step waits for its wall-clock time, uart0 bytes
-    go when they arrive, and what the board sends is read at every step.
-
-    Parameters
-    ----------
-    board : BoardHandle
-    clock : object with ``monotonic()`` and ``sleep(s)``
-    wall_start : float
-        ``clock.monotonic()`` at t = 0.
-    """
-
-    lockstep = False
-    batch = False
-    hold_lines = False
-
-    def __init__(self, board: BoardHandle, clock, wall_start: float):
-        self.board, self.clock, self.wall_start = board, clock, wall_start
-        #: How late each step boundary was reached (s); compact, for the timing figures.
-        self.lateness_s = array("d")
-
-    def boot(self, bench: "Bench") -> None:
-        """A real board says what it has (its calibration packet, if it just started)."""
-        bench.absorb(self.board.collect())
-
-    def wait_for(self, t_s: float) -> None:
-        delay = self.wall_start + t_s - self.clock.monotonic()
-        if delay > 0:
-            self.clock.sleep(delay)
-        self.lateness_s.append(max(0.0, -delay))
-
-    def queue(self, data: bytes) -> None:
-        pass
-
-    def due_runs(self, wire: "_Wire", tick: int) -> list:
-        return wire.due_bytes(tick)
-
-    def release(self, data: bytes) -> None:
-        self.board.send_uart0(data)
-
-    def clock_to(self, tick: int, lines: list) -> None:
-        pass
-
-    def barrier(self, lines: list) -> None:
-        return None
-
-    def answer(self, sync, idle, last_barrier: bool = False) -> Collected:
-        return self.board.collect()
-
-    def finish(self, end_tick: int) -> None:
-        return None
+__all__ = ["Bench", "EpochState", "TelemetryCommands", "flight_steps"]
 
 
 # -- the loop -----------------------------------------------------------------------------------
@@ -225,7 +64,8 @@ class Bench:
         consulted for a lock-step board except to report wall_seconds.
     """
 
-    def __init__(self, cfg, board: BoardHandle, writer, faults=None, progress=None, clock=time):
+    def __init__(self, cfg, board: BoardHandle, writer, faults=None, progress=None, clock=time,
+                 startup_seconds: float | None = None):
         self.cfg, self.board, self.writer = cfg, board, writer
         self.clock = clock
         if faults is None:
@@ -234,163 +74,136 @@ class Bench:
         self.faults = faults
         self.progress = progress
         sc, fw = cfg.scenario, cfg.firmware
-        self.steps_per_s, self.total_steps = flight_steps(sc)
-        self.world = World(cfg, rng=np.random.default_rng([sc.seed, 201]), n_steps=self.total_steps)
-        self.frame = LocalFrame(sc.origin_lat_deg, sc.origin_lon_deg, 0.0)
-        self.gps_base = gps_config(cfg)
-        self._gps_effects: dict = {}    # the receiver's fault effects now in force
-        self.gps = GpsReceiver(self.gps_base, self.frame, seed=sc.seed)
-        self.gps_observe = cfg.gps.latency_s > 0 or bool(cfg.faults.gps_latency)
-        # A recorded NMEA log in place of the receiver model (hil.sensors.capture).
-        self.capture = None
-        if cfg.gps.capture:
-            from hil.sensors.capture import CapturePlayer, read_capture
-            self.capture = CapturePlayer(read_capture(cfg.gps.capture), cfg.board.baud)
-        self.monitor = waypoint_monitor(cfg)
-        # The ground and the airframe model's validity envelope (hil/envelope.py).
-        self.envelope = EnvelopeMonitor(envelope_limits(cfg))
-        self.waypoints = [list(w) for w in self.monitor.waypoints_ne_m]
-        self.waypoints_lat_lon = [list(self.frame.ned_to_geodetic(n, e, 0.0)[:2])
-                                  for n, e in self.monitor.waypoints_ne_m]
-        self.decoder = TelemetryDecoder(framing=fw.framing)
-        self.n_epochs = math.ceil(self.total_steps / self.steps_per_s)
-        # The config guarantees the update and log rates divide the step rate.
-        self.v_period_steps = round(self.steps_per_s / cfg.ir.update_hz)
-        # No states rows at all when the logs are not written (only the first one).
-        self.state_period_steps = (max(1, round(self.steps_per_s / cfg.output.states_rate_hz))
-                                   if cfg.output.logs else self.total_steps + 1)
-        self.command_source = self._command_source()
-        self.wind_base = self.world.wind_ned_mps
+        self.steps = Steps.of(cfg)
+        self.world = World(cfg, rng=np.random.default_rng([sc.seed, 201]), n_steps=self.steps.total)
+        frame = LocalFrame(sc.origin_lat_deg, sc.origin_lon_deg, 0.0)
+        self.gps = GpsSource(cfg, frame, faults)
         # The safety pilot of thesis 7.3 (hil/pilot): None unless the run involves it.
         self.pilot = pilot_session(cfg, self.world)
-        self._await_last = False    # a line edge's barrier: wait for the last barrier sent
-        # What the pilot's report needs of the epochs (the fixes), kept compact.
-        self._fix_t_s, self._fix_records = array("d"), array("q")
+        has_io = board.io is not None
+        dac_v = fw.vmax_v, fw.voffset_v
+        rows = EpochRows(self.world, waypoint_monitor(cfg), self.pilot, has_io, dac_v, fw.h_d_m)
+        # The ground and the airframe model's validity envelope (hil/envelope.py).
+        self.recorder = EpochRecorder(cfg, writer, rows, StatesLog(self.world, frame, writer, dac_v),
+                                      EnvelopeMonitor(envelope_limits(cfg)), clock)
+        self.recorder.startup_seconds = startup_seconds
+        source = cfg.board.command_source
+        # Without an io link the loop closes through the telemetry record's commands.
+        by_telemetry = source == "telemetry" or (source == "auto" and not has_io)
+        self.commands = TelemetryCommands(self.world, *dac_v) if by_telemetry else None
         self.pacing: LockStep | RealTime | None = None
-        self.stats = PatternStats(len(self.monitor.waypoints_ne_m) - 1)
-        self.epochs_done = 0
-        #: The row of the last epoch ended (for hooks called after each epoch); earlier
-        #: rows are in epochs.csv only.
-        self.last_epoch_row: EpochRow | None = None
-        self.fix_truth: dict[str, float] = {}     # truth at the last fix beyond the epoch row
-        self.findings: list[dict] = []
-        self._open_findings: dict = {}
-        self._epoch_findings = 0
-        self.tx_hash = hashlib.sha256()
-        self.telemetry_records = 0
-        self._current_epoch_tlm: list = []
-        self._states_pending: list[tuple] = []
-        self._logs_due = False
-        self._interim_at = -math.inf    # wall clock of the last interim summary
-        self.calibrations: list[dict] = []
-        self.no_tlm_epochs = 0
         self.sim_ticks = 0
         self.error: str | None = None
-        self.wall_seconds = 0.0
-        #: Board start-up (s), for the summary, when whoever started the board says.
-        self.startup_seconds: float | None = None
-        self._wire = _Wire(cfg.board.baud)
-        self._epoch: EpochState | None = None
-        fw = cfg.firmware
-        self._dac_vmax_v, self._dac_voffset_v = fw.vmax_v, fw.voffset_v
 
-    def _command_source(self) -> str:
-        src = self.cfg.board.command_source
-        if src == "auto":
-            return "dac" if self.board.io is not None else "telemetry"
-        return src
+    # What the runner and hooks called after each epoch read (hil/groundstation/session.py).
+    @property
+    def n_epochs(self) -> int:
+        return self.steps.n_epochs
+
+    @property
+    def epochs_done(self) -> int:
+        return self.recorder.epochs_done
+
+    @property
+    def last_epoch_row(self) -> EpochRow | None:
+        """The row of the last epoch ended; earlier rows are in epochs.csv only."""
+        return self.recorder.last_epoch_row
+
+    @property
+    def findings(self) -> list[dict]:
+        return self.recorder.findings.entries
+
+    @property
+    def fix_truth(self) -> dict[str, float]:
+        """Truth at the last fix beyond the epoch row (heading, airspeed, body rates, velocity)."""
+        return self.recorder.rows.fix_truth
 
     def boundary_tick(self, k: int) -> int:
-        """ACLK tick of physics step boundary ``k``, to the nearest tick.
+        """ACLK tick of physics step boundary ``k`` (:meth:`hil.loop.schedule.StepClock.tick`)."""
+        return self.steps.clock.tick(k)
 
-        Physics steps are exactly ``dt_s``; a second is exactly 32768 ticks, so the
-        rounding never accumulates (each boundary is within half a tick of its time).
-        """
-        sps = self.steps_per_s
-        return (2 * k * ACLK_HZ + sps) // (2 * sps)
-
-    def _first_step_at(self, tick: int) -> int:
-        """The first step whose boundary tick is at or after ``tick``."""
-        k = -(-tick * self.steps_per_s // ACLK_HZ)
-        while k > 0 and self.boundary_tick(k - 1) >= tick:
-            k -= 1
-        while self.boundary_tick(k) < tick:
-            k += 1
-        return k
+    def _schedule(self, pacing) -> Schedule:
+        """The run's sources and when each is next due (hil/loop/schedule.py)."""
+        steps, faults, pilot = self.steps, self.faults, self.pilot
+        clock, sps = steps.clock, steps.steps_per_s
+        active: list = [Every(sps), AtTick(lambda k: pacing.wire.next_run_tick(), clock)]
+        resets = faults.resets
+        if resets is not None:
+            active.append(AtStep(lambda k: _step_of(resets.next_s(), sps)))
+        if pilot is not None:
+            active.append(AtTick(lambda k: pilot.next_tick(clock.tick(k), k / sps), clock))
+        passive = [Every(steps.v_period), Every(steps.state_period)]
+        return Schedule(steps.total, active, passive,
+                        all_active=lambda: pilot is not None or (resets is not None and resets.next_s() is not None))
 
     def run(self) -> FlightResult:
         """Fly the scenario; returns what it produced (the summary is also written to
         summary.json)."""
         board, writer = self.board, self.writer
         wall_start = self.clock.monotonic()
-        pacing = self.pacing = (LockStep(board, write_ahead=not self.faults.alters_rx) if board.lockstep
-                                else RealTime(board, self.clock, wall_start))
-        sps, state_period = self.steps_per_s, self.state_period_steps
-        dt_s = 1.0 / sps
+        baud = self.cfg.board.baud
+        pacing = self.pacing = (LockStep(board, baud, write_ahead=not self.faults.alters_rx) if board.lockstep
+                                else RealTime(board, baud, self.clock, wall_start))
+        total, dt_s = self.steps.total, 1.0 / self.steps.steps_per_s
+        schedule = self._schedule(pacing)
         # Stepping several physics steps in one call is exact only while nothing in
         # between needs the host: a lock-step board, no per-step wind or GPS history.
-        batch = pacing.batch and not self.faults.varies_wind and not self.gps_observe
+        batch = pacing.batch and self.faults.wind is None and not self.gps.observes
         sc = self.cfg.scenario
-        writer.begin_track(_utc_start(sc.start_date, sc.start_utc), self.waypoints_lat_lon,
+        writer.begin_track(_utc_start(sc.start_date, sc.start_utc), self.recorder.waypoints()[1],
                            sc.name or writer.run_dir.name)
         try:
             self._apply_faults(0.0, EpochState(-1, 0.0))
             if self.pilot is not None:
                 # The F2012's line is on the pin before the first fix.
-                board.send_io_lines([iop.digital_line(*PILOT_PIN, self.pilot.boot_level())],
-                                    hold=pacing.hold_lines)
-            pacing.boot(self)
+                pacing.send([iop.digital_line(*PILOT_PIN, self.pilot.boot_level())], urgent=False)
+            got = pacing.boot(self.world.adc_voltages(), self.cfg.board.boot_s)
+            if got is not None:
+                self.absorb(got)
             k = 0
-            while k < self.total_steps:
-                b = self.boundary_tick(k)
-                t_s = k * dt_s
-                self.sim_ticks = writer.io_tick = b
-                pacing.wait_for(t_s)
-                if k % sps == 0:
-                    self._begin_epoch(k, b, t_s)                       # 1.
-                sync = self._hand_over(k, b, t_s)                      # 2.
-                if k % state_period == 0:
-                    self._state_row(t_s)                               # 3.
-                if batch and sync is None:
-                    k, crashed = self._fly(k)                          # 4.
-                else:
-                    crashed = self._integrate(t_s, k + 1, 1)
-                    k += 1
-                got = pacing.answer(sync, self._flush_logs, self._await_last)   # 5.
-                self._await_last = False
+            while k < total:
+                sync = self._stop(k)                                   # 1.-3.
+                # Nothing is due before ``end`` but the passive ``stops``; a step whose
+                # barrier is awaited ends at the next boundary (its answer acts there).
+                end, stops = schedule.stretch(k) if batch and sync is None else (k + 1, [])
+                k, crashed = self._fly(k, end, stops)                 # 4.
+                got = pacing.answer(sync, self._flush_logs, k * dt_s)  # 5.
                 if got is not None:
                     # Commands from this barrier act from the next boundary on. While
                     # the board works on it, the last epoch's logs are written.
                     self.absorb(got)
                 if crashed:
                     break           # into the ground: nothing after it is a flight
-            self.sim_ticks = writer.io_tick = self.boundary_tick(min(k, self.total_steps))
-            got = pacing.finish(self.sim_ticks)
-            if got is not None:
-                self.absorb(got)
-            if self._epoch is not None:
-                self._end_epoch(self._epoch)
+            self.sim_ticks = writer.io_tick = self.boundary_tick(min(k, total))
+            self.absorb(pacing.finish(self.sim_ticks))
+            if self.recorder.epoch is not None:
+                self._end_epoch()
         except (BoardFailure, LinkError) as exc:
-            self.error = f"t = {self.sim_ticks / ACLK_HZ:.2f} s: {exc}"
-            if isinstance(exc, LinkError):
-                # A closed pty often is the first sign of a dead board process: say which.
-                self._settle_exit()
-                how = board.exit_status()
-                if how is not None:
-                    self.error += f" (the board process {how})"
-            tail = board.stderr_tail()
-            if tail:
-                self.error += "\nboard stderr (last lines):\n" + tail
+            self.error = self._failure(exc)
             raise
         except BaseException:
             self.error = f"t = {self.sim_ticks / ACLK_HZ:.2f} s: interrupted"
             raise
         finally:
-            self.wall_seconds = self.clock.monotonic() - wall_start
-            self._flush_states()
+            self.recorder.wall_seconds = self.clock.monotonic() - wall_start
+            self.recorder.states.flush()
             writer.flush()
             writer.write_summary(self.summary(complete=self.error is None))
         return self.result(complete=True)
+
+    def _stop(self, k: int) -> int | None:
+        """At boundary ``k``, do what is due: the GPS epoch, the hand-over, the states
+        row. Returns the barrier to wait for after the step, or None."""
+        steps = self.steps
+        b = self.boundary_tick(k)
+        t_s = k / steps.steps_per_s
+        self.sim_ticks = self.writer.io_tick = b
+        if k % steps.steps_per_s == 0:
+            self._begin_epoch(k, b, t_s)
+        sync = self._hand_over(k, b, t_s)
+        if k % steps.state_period == 0:
+            self.recorder.states.add(t_s)
+        return sync
 
     # -- 1. the GPS epoch --------------------------------------------------------------------
     def _begin_epoch(self, k: int, b: int, t_s: float) -> None:
@@ -398,174 +211,96 @@ class Bench:
         bytes on the wire from tick ``b`` (boundary ``k``)."""
         pacing = self.pacing
         assert pacing is not None       # set by run()
-        if self._epoch is not None:
-            self._end_epoch(self._epoch)
-        epoch = self._epoch = EpochState(self.epochs_done, t_s)
+        rec = self.recorder
+        if rec.epoch is not None:
+            self._end_epoch()
+        epoch = rec.epoch = EpochState(rec.epochs_done, t_s)
         self._apply_faults(t_s, epoch)
         world = self.world
         s = world.state
-        ticks = None
-        if self.capture is not None:
-            # A recorded log's burst of this second (open loop), at its own ticks.
-            burst, ticks = self.capture.burst(k // self.steps_per_s, b)
-            gps_epoch = self.capture.epoch(t_s, burst)
-            data = b"" if burst is None else burst.payload
-        else:
-            out = world.outputs()
-            gps_epoch = self.gps.epoch(t_s, s[0], s[1], s[2], out.vn_mps, out.ve_mps, out.vd_mps)
-            data = "".join(gps_epoch.sentences).encode("ascii")
+        gps_epoch, data, ticks = self.gps.fix(k // self.steps.steps_per_s, b, t_s, world)
         epoch.gps = gps_epoch
         epoch.fix_sent = bool(gps_epoch.sentences) and gps_epoch.fix_valid
         for sentence in gps_epoch.sentences:
             self.writer.nmea(sentence)
-        self.monitor.update(t_s, s[0], s[1])
-        epoch.truth = self._truth_at_fix()
-        self._wire.add(data, b, ticks)
-        pacing.queue(data)
+        rec.rows.monitor.update(t_s, s[0], s[1])
+        epoch.truth = rec.rows.truth_at_fix()
+        pacing.fix_made(data, b, ticks)
 
     # -- 2. what the board is due --------------------------------------------------------------
     def _hand_over(self, k: int, b: int, t_s: float) -> int | None:
         """Give the board what is due at boundary ``k`` (tick ``b``): the uart0 bytes that
         have arrived, the analog voltages, a reset. Returns the barrier to wait for after
         the step, or None."""
-        board, pacing, wire = self.board, self.pacing, self._wire
+        pacing, faults = self.pacing, self.faults
         assert pacing is not None       # set by run()
+        wire = pacing.wire
         lines: list = []
-        sync = None
-        urgent = False
+        sync = last = None
+        await_last = urgent = False
         # The F2012's line edges due by now go to the board at their own ticks, between
         # the uart0 bytes before and after them, each with a barrier (hil/pilot).
         edges = self.pilot.hand_over(b, t_s, self.world) if self.pilot is not None else ()
-        for until, edge in (*((e.tick - 1, e) for e in edges), (b, None)):
-            for start, end in pacing.due_runs(wire, until):
-                data = self.faults.to_board(t_s, wire.data[start:end])
-                pacing.release(data)
+        due: list = [(e.tick - 1, e) for e in edges]
+        due.append((b, None))
+        for until, edge in due:
+            for start, end in pacing.due_runs(until):
+                data = wire.data[start:end]
+                if faults.wire is not None:
+                    data = faults.wire.to_board(t_s, data)
                 self.writer.uart0_rx(data)
-                pacing.clock_to(wire.ticks[end - 1], lines)
-                n = pacing.barrier(lines)
+                last = pacing.hand_run(data, wire.ticks[end - 1], lines)
                 # A sentence's end goes out at once, so that the board works on it while
                 # we integrate; the few bytes after a fix's last '*' (its checksum) may wait.
                 urgent = urgent or wire.data[end - 1] == 0x2A
-                if n is not None and wire.completes_fix(end):
+                if wire.completes_fix(end):
                     # The fix's last sentence is complete: wait for what the board makes
                     # of it. Other barriers are acknowledged in passing.
-                    sync = n
+                    sync = last
             if edge is not None:
-                pacing.clock_to(edge.tick, lines)
-                lines.append(iop.digital_line(*PILOT_PIN, edge.level))
-                n = pacing.barrier(lines)
-                if n is not None:
-                    # The board's answer to the edge (the override's DAC writes) acts from
-                    # the next boundary, as a fix's does. Earlier barriers may share this
-                    # one's count: wait for the last one sent.
-                    sync, self._await_last = n, True
-                urgent = True
-        v_due = k % self.v_period_steps == 0
-        reset_due = self.faults.board_reset_due(t_s, (k + 1) / self.steps_per_s)
-        if v_due or reset_due:
-            pacing.clock_to(b, lines)
-        if v_due:
-            lines.append(iop.voltages_line(*self.world.adc_voltages()))
-        if reset_due:
-            lines.append(iop.RESET_LINE)
-            if self._epoch is not None:
-                self._epoch.faults.append("board_reset")
+                # The board's answer to the edge (the override's DAC writes) acts from
+                # the next boundary, as a fix's does: wait for the last barrier sent.
+                last = pacing.hand_lines(edge.tick, lines, [iop.digital_line(*PILOT_PIN, edge.level)],
+                                         barrier=True)
+                await_last = urgent = True
+        new = []
+        if k % self.steps.v_period == 0:
+            new.append(iop.voltages_line(*self.world.adc_voltages()))
+        if faults.resets is not None and faults.resets.due((k + 1) / self.steps.steps_per_s):
+            new.append(iop.RESET_LINE)
+            if self.recorder.epoch is not None:
+                self.recorder.epoch.faults.append("board_reset")
+        if new:
+            pacing.hand_lines(b, lines, new)
         if lines:
-            # Lines that need no answer may wait for the next write (docs/bench.md).
-            board.send_io_lines(lines, hold=pacing.hold_lines and not urgent)
-        return sync
+            pacing.send(lines, urgent)
+        return last if await_last else sync
 
-    def _steps_to_next_event(self, k: int, periodic: bool = True) -> int:
-        """The next step after ``k`` at which the host has something to do (``periodic``
-        False: not counting the analog updates and the states rows)."""
-        vp, sp, sps = self.v_period_steps, self.state_period_steps, self.steps_per_s
-        nxt = min(self.total_steps, (k // sps + 1) * sps)
-        if periodic:
-            nxt = min(nxt, (k // vp + 1) * vp, (k // sp + 1) * sp)
-        due = self._wire.next_run_tick()
-        if due is not None:
-            nxt = min(nxt, max(k + 1, self._first_step_at(due)))
-        reset_s = self.faults.next_reset_s()
-        if reset_s is not None:
-            nxt = min(nxt, max(k + 1, int(reset_s * sps)))
-        if self.pilot is not None:
-            pilot_tick = self.pilot.next_tick(self.boundary_tick(k), k / sps)
-            if pilot_tick is not None:
-                nxt = min(nxt, max(k + 1, self._first_step_at(pilot_tick)))
-        return nxt
-
-    # -- 3. the states log ----------------------------------------------------------------------
-    def _state_row(self, t_s: float, commands_deg: tuple[float, float] | None = None) -> None:
-        """Buffer one states.csv row; latitude and longitude are added per epoch, in one
-        vectorised conversion (see :meth:`_flush_states`). ``commands_deg``: the pitch
-        and bank commands of the DAC outputs, if known (they hold over a stretch)."""
-        w = self.world
-        s = w.state
-        out = w.outputs()
-        pitch_cmd, roll_cmd = commands_deg or w.commanded_angles_deg(self._dac_vmax_v, self._dac_voffset_v)
-        deg = math.degrees
-        c = w.controls
-        self._states_pending.append((
-            t_s, s[0], s[1], w.alt_msl_m(), deg(s[3]), deg(s[4]), deg(s[5]),
-            deg(out.course_rad) % 360.0, out.airspeed_mps, deg(out.alpha_rad), deg(out.beta_rad),
-            s[9], s[10], s[11], deg(c[0]), deg(c[1]), pitch_cmd, roll_cmd, s[2]))
-
+    # -- 3. the logs ------------------------------------------------------------------------------
     def _flush_logs(self) -> None:
-        """Write the states rows logged so far (the costly part of logging: derived
-        outputs, geodetic conversion, CSV text) and, every 10 epochs (at most once a
-        wall-clock second), the interim summary. Runs while the board works on the next fix's answer, or at the latest
-        at the next epoch's end; epochs.csv and the captures are flushed at each
-        epoch's end."""
-        if not self._logs_due:
-            return
-        self._logs_due = False
-        self._flush_states()
-        self.writer.flush_states()
-        if self.epochs_done % 10 == 0:
-            now = self.clock.monotonic()
-            # For a reader watching the run, or one that is killed: at most once a
-            # second of wall clock (a file replaced costs more than ten epochs' logs).
-            if now - self._interim_at >= INTERIM_SUMMARY_S:
-                self._interim_at = now
-                self.writer.write_summary(self.summary(complete=False))
+        """The logs of the epoch so far, while the board works (hil/loop/recorder.py)."""
+        self.recorder.flush_logs(self._interim)
 
-    def _flush_states(self) -> None:
-        rows, self._states_pending = self._states_pending, []
-        if not rows:
-            return
-        lat, lon, _ = self.frame.flat_earth_to_geodetic(
-            np.array([r[1] for r in rows]), np.array([r[2] for r in rows]), np.array([r[-1] for r in rows]))
-        self.writer.state_rows([r[:-1] + (la, lo) for r, la, lo in
-                                zip(rows, np.atleast_1d(lat).tolist(), np.atleast_1d(lon).tolist())])
+    def _interim(self) -> dict:
+        return self.summary(complete=False)
 
     # -- 4. the airframe ---------------------------------------------------------------------------
-    def _fly(self, k: int) -> tuple[int, bool]:
-        """Integrate from boundary ``k`` (batched) to the next one at which the board may
-        answer or something else than an analog update or a states row is due; returns
-        that boundary, or the one where the aircraft reached the ground, and whether it
-        did.
+    def _fly(self, k: int, end: int, stops: list[int]) -> tuple[int, bool]:
+        """Integrate from boundary ``k`` to ``end``, stopping at the passive ``stops`` on
+        the way; returns the boundary reached (``end``, or the one where the aircraft
+        reached the ground) and whether it did.
 
-        The analog updates and states rows on the way do not split the integration: one
-        kernel call gives the state at each of their boundaries, where the voltages and
-        the row are then taken, and the envelope checked, as if each stretch had been a
-        call of its own (same bits, same lines, same ticks, same order)."""
-        dt_s = 1.0 / self.steps_per_s
-        if self.pilot is not None or self.faults.next_reset_s() is not None:
-            end = self._steps_to_next_event(k)
-            return end, self._integrate(k * dt_s, end, end - k)
-        end = self._steps_to_next_event(k, periodic=False)
-        vp, sp = self.v_period_steps, self.state_period_steps
-        stops = sorted({*range((k // vp + 1) * vp, end, vp), *range((k // sp + 1) * sp, end, sp)})
+        One kernel call gives the state at each stop, where what is due is then done,
+        and the envelope checked, as if each stretch had been a call of its own (same
+        bits, same lines, same ticks, same order)."""
+        dt_s = 1.0 / self.steps.steps_per_s
         if not stops:
             return end, self._integrate(k * dt_s, end, end - k)
-        stops.append(end)
+        stops = [*stops, end]
         world = self.world
         start = world.state, world.controls, world.copilot.loop_state
         ends = world.step_stretches(dt_s, [j - i for i, j in zip([k, *stops], stops)])
         last = world.state, world.controls
-        writer, board, pacing = self.writer, self.board, self.pacing
-        assert pacing is not None       # set by run()
-        commands_deg = world.commanded_angles_deg(self._dac_vmax_v, self._dac_voffset_v)
         for j, (state, controls) in zip(stops, ends):
             world.state, world.controls = state, controls
             if self._reached_ground(j):
@@ -577,18 +312,7 @@ class Bench:
                 return j, True
             if j == end:
                 break
-            b = self.boundary_tick(j)
-            t_s = j * dt_s
-            self.sim_ticks = writer.io_tick = b
-            if j % vp == 0:
-                # What _hand_over does at a boundary with only the analog update due (no
-                # pilot, no reset to come, no uart0 run before ``end``).
-                lines: list = []
-                pacing.clock_to(b, lines)
-                lines.append(iop.voltages_line(*world.adc_voltages()))
-                board.send_io_lines(lines, hold=True)
-            if j % sp == 0:
-                self._state_row(t_s, commands_deg)
+            self._stop(j)       # only passive sources are due here
         world.state, world.controls = last
         return end, False
 
@@ -597,22 +321,37 @@ class Bench:
         True when the aircraft has reached the ground (the envelope is checked at the end
         of every such stretch, at least every analog update)."""
         world = self.world
-        if self.faults.varies_wind:
-            world.wind_ned_mps = self.faults.wind(t_s, self.wind_base)
-        world.step(1.0 / self.steps_per_s, n)
+        if self.faults.wind is not None:
+            world.wind_ned_mps = self.faults.wind.wind(t_s)
+        world.step(1.0 / self.steps.steps_per_s, n)
         return self._reached_ground(k_end)
 
     def _reached_ground(self, k_end: int) -> bool:
         """Check the envelope at the end of a stretch (at step ``k_end``); True when the
         aircraft has reached the ground. Feeds a receiver with latency its history."""
         world = self.world
-        dt_s = 1.0 / self.steps_per_s
+        dt_s = 1.0 / self.steps.steps_per_s
         out = world.outputs()
-        crashed = self.envelope.check(k_end * dt_s, world.alt_msl_m(), out.alpha_rad, out.beta_rad, out.airspeed_mps)
-        if self.gps_observe:
-            s = world.state
-            self.gps.observe(k_end * dt_s, s[0], s[1], s[2], out.vn_mps, out.ve_mps, out.vd_mps)
+        crashed = self.recorder.envelope.check(k_end * dt_s, world.alt_msl_m(), out.alpha_rad, out.beta_rad, out.airspeed_mps)
+        if self.gps.observes:
+            self.gps.observe(k_end * dt_s, world)
         return crashed
+
+    def _failure(self, exc: BoardFailure | LinkError) -> str:
+        """The run's error for a board or link failure: when, what, and how the board
+        process ended and what it last wrote, where known."""
+        board = self.board
+        error = f"t = {self.sim_ticks / ACLK_HZ:.2f} s: {exc}"
+        if isinstance(exc, LinkError):
+            # A closed pty often is the first sign of a dead board process: say which.
+            self._settle_exit()
+            how = board.exit_status()
+            if how is not None:
+                error += f" (the board process {how})"
+        tail = board.stderr_tail()
+        if tail:
+            error += "\nboard stderr (last lines):\n" + tail
+        return error
 
     def _settle_exit(self) -> None:
         """Give a board process whose links just closed a moment to be reaped."""
@@ -646,272 +385,84 @@ class Bench:
             elif isinstance(msg, iop.PortChange):
                 dac.feed_p5(msg.p5out)
             elif isinstance(msg, iop.BoardFinding):
-                self._finding(t_s, msg.text)
+                self.recorder.findings.add(t_s, msg.text)
             elif isinstance(msg, iop.BoardError):
                 raise BoardFailure(f"the board rejected a host line: {msg.text}")
         if got.tx0:
-            data = self.faults.from_board(t_s, got.tx0)
+            data = got.tx0 if self.faults.wire is None else self.faults.wire.from_board(t_s, got.tx0)
             self.writer.uart0_tx(data)
-            self.tx_hash.update(data)
-            for rec in self.decoder.feed(data):
-                if isinstance(rec, Calibration):
-                    self.calibrations.append({"t_s": round(t_s, 3), "vmax_code": rec.vmax_code})
-                    continue
-                self.telemetry_records += 1
-                self._current_epoch_tlm.append(rec)
-                if self.command_source == "telemetry":
-                    self._commands_from_telemetry(rec)
-
-    def _commands_from_telemetry(self, rec) -> None:
-        """Close the loop through the record's pitch/roll fields (no io link)."""
-        span = self._dac_vmax_v - self._dac_voffset_v
-
-        def split(angle_deg):
-            if angle_deg is None or not math.isfinite(angle_deg):
-                return 0.0, 0.0
-            v = span * math.sin(math.radians(angle_deg))
-            return (v, 0.0) if v >= 0 else (0.0, -v)
-        pp, pm = split(rec.pitch_cmd_deg)
-        bp, bm = split(rec.roll_cmd_deg)
-        self.world.dac_override_v = (pp, bp, pm, bm)
-
-    def _finding(self, t_s: float, text: str) -> None:
-        kind, _, where = text.partition(" in ")
-        self._epoch_findings += 1
-        t = round(t_s, 3)
-        entry = self._open_findings.get((kind, where))
-        # Once it starts, the firmware repeats the same undefined operation at every fix:
-        # one entry per run of fixes in a row, with its count and the time of the last.
-        if entry is not None and t_s - entry["last_t_s"] <= 1.5:
-            entry["count"] += 1
-            entry["last_t_s"] = t
-            return
-        entry = {"t_s": t, "kind": kind, "where": where, "count": 1, "last_t_s": t}
-        self.findings.append(entry)
-        self._open_findings[(kind, where)] = entry
+            for rec in self.recorder.downlink.feed(t_s, data):
+                if self.commands is not None:
+                    self.commands.apply(rec)
 
     # -- faults ------------------------------------------------------------------------------
     def _apply_faults(self, t_s: float, epoch: EpochState) -> None:
-        """Set this epoch's sensor and receiver faults (windows act at 1 s resolution)."""
-        faults, world = self.faults, self.world
-        if faults.cfg is None:
-            return
-        base = self.cfg.ir.noise_v
-        world.set_ir_faults(faults.ir_bias_v(t_s), faults.ir_vmax_v(t_s),
-                            [math.hypot(base, extra) for extra in faults.ir_noise_v(t_s)])
-        epoch.faults.extend(faults.active(t_s))
-        fx = faults.gps_effects(t_s)
-        if fx == self._gps_effects:
-            return      # a new receiver configuration only when its faults change
-        self._gps_effects = fx
-        gps = self.gps_base
-        self.gps.config = dataclasses.replace(
-            gps,
-            latency_s=gps.latency_s + fx.get("extra_latency_s", 0.0),
-            pos_noise_m=math.hypot(gps.pos_noise_m, fx.get("extra_pos_noise_m", 0.0)),
-            vel_noise_mps=math.hypot(gps.vel_noise_mps, fx.get("extra_vel_noise_mps", 0.0)),
-            sentence_set=fx.get("sentence_set", gps.sentence_set),
-            time_decimals=fx.get("time_decimals", gps.time_decimals),
-            num_sats=fx.get("num_sats", gps.num_sats), hdop=fx.get("hdop", gps.hdop),
-            utc_offset_s=gps.utc_offset_s + fx.get("utc_offset_s", 0.0),
-            leap_second_s=fx.get("leap_second_s", gps.leap_second_s))
+        """Set this epoch's IR faults (windows act at 1 s resolution) and name the faults
+        acting in it; the receiver's are set by its wrapper as it makes the fix."""
+        if self.faults.ir is not None:
+            self.faults.ir.apply(t_s, self.world)
+        epoch.faults.extend(self.faults.active(t_s))
 
     # -- the epoch's row -----------------------------------------------------------------------
-    def _truth_at_fix(self) -> dict:
-        """The epoch row's truth columns, taken at the fix instant."""
-        w, mon = self.world, self.monitor
-        s = w.state
-        out = w.outputs()
-        # What the epoch row leaves out, for a ground station's truth vehicle (hil.groundstation).
-        self.fix_truth = {"psi_rad": float(s[5]), "p_rad_s": float(s[9]), "q_rad_s": float(s[10]),
-                          "r_rad_s": float(s[11]), "airspeed_mps": out.airspeed_mps, "vn_mps": out.vn_mps,
-                          "ve_mps": out.ve_mps, "vd_mps": out.vd_mps}
-        return {
-            "waypoint_index": mon.index,
-            "cross_track_m": mon.cross_track_m(s[0], s[1]),
-            "path_distance_m": mon.path_distance_m(s[0], s[1]),
-            "course_desired_deg": math.degrees(mon.desired_course_rad(s[0], s[1])) % 360.0,
-            "alt_desired_m": self.cfg.firmware.h_d_m,
-            "north_m": s[0], "east_m": s[1], "course_deg": math.degrees(out.course_rad) % 360.0,
-            "alt_msl_m": w.alt_msl_m(), "phi_deg": math.degrees(s[3]),
-            "theta_deg": math.degrees(s[4]),
-        }
-
-    def _end_epoch(self, epoch: EpochState) -> None:
-        """Write the epoch's row: truth at the fix, then what the board answered to it."""
-        tlm = self._current_epoch_tlm
-        self._current_epoch_tlm = []
-        findings, self._epoch_findings = self._epoch_findings, 0
-        last = tlm[-1] if tlm else None
-        pitch_dac, roll_dac = self.world.commanded_angles_deg(self._dac_vmax_v, self._dac_voffset_v)
-        # While the pilot has the line low, a silent downlink is what thesis 7.3 asks for.
-        silence_ok = self.pilot is not None and self.pilot.line_low_between(epoch.t_s, epoch.t_s + 1.0)
-        if epoch.fix_sent and not tlm and not silence_ok:
-            self.no_tlm_epochs += 1
-        elif tlm:
-            self.no_tlm_epochs = 0
-        g = epoch.gps
-        io = self.board.io is not None
-        answer = {}
-        if last is not None:
-            answer = {
-                "pitch_cmd_tlm_deg": last.pitch_cmd_deg, "roll_cmd_tlm_deg": last.roll_cmd_deg,
-                "tlm_lat_deg": last.lat_deg, "tlm_lon_deg": last.lon_deg,
-                "tlm_alt_msl_m": last.alt_msl_m, "tlm_course_deg": last.course_deg,
-                "tlm_ground_speed_kmh": last.ground_speed_kmh, "tlm_ir_roll_code": last.ir_roll_code,
-                "tlm_ir_pitch_code": last.ir_pitch_code, "tlm_ir_yaw_code": last.ir_yaw_code,
-                "tlm_pressure_code": last.pressure_code, "tlm_gps_time": last.gps_time,
-            }
-            if io:
-                answer["dac_minus_tlm_pitch_deg"] = _diff(pitch_dac, last.pitch_cmd_deg)
-                answer["dac_minus_tlm_roll_deg"] = _diff(roll_dac, last.roll_cmd_deg)
-        row = EpochRow(
-            t_s=epoch.t_s, fix_sent=int(epoch.fix_sent),
-            gps_lat_deg=getattr(g, "lat_deg", None), gps_lon_deg=getattr(g, "lon_deg", None),
-            gps_alt_msl_m=getattr(g, "alt_msl_m", None), gps_course_deg=getattr(g, "course_deg", None),
-            gps_speed_kmh=getattr(g, "speed_kmh", None), **epoch.truth,
-            pitch_cmd_dac_deg=pitch_dac if io else None, roll_cmd_dac_deg=roll_dac if io else None,
-            tlm_records=len(tlm), faults=";".join(epoch.faults), findings=findings, **answer,
-            **(self.pilot.epoch_columns(epoch.t_s) if self.pilot is not None else {}))
-        self.epochs_done += 1
-        self.last_epoch_row = row
-        if self.pilot is not None and row.fix_sent:
-            self._fix_t_s.append(row.t_s)
-            self._fix_records.append(row.tlm_records)
-        self.stats.add(row, self.monitor.switches)
-        self._flush_logs()      # anything the last epoch left (a fix without an answer)
-        self.writer.epoch_row(row)
-        self.writer.flush()
-        self._logs_due = True
-        if self.no_tlm_epochs >= self.cfg.board.no_telemetry_timeout_epochs:
-            raise BoardFailure(f"no telemetry record for {self.no_tlm_epochs} fixes in a row")
+    def _end_epoch(self) -> None:
+        """The epoch's row; a board silent for too many fixes ends the run."""
+        assert self.recorder.epoch is not None     # an epoch has begun
+        index = self.recorder.epoch.index
+        self.recorder.end_epoch(self._interim)
+        silent = self.recorder.downlink.silent_fixes
+        if silent >= self.cfg.board.no_telemetry_timeout_epochs:
+            raise BoardFailure(f"no telemetry record for {silent} fixes in a row")
         if self.progress is not None:
-            self.progress(epoch.index + 1, self.n_epochs)
+            self.progress(index + 1, self.n_epochs)
 
     # -- the result ----------------------------------------------------------------------------
     def result(self, complete: bool) -> FlightResult:
         """What the flight has produced so far (``complete``: it reached its end)."""
-        cfg, dec = self.cfg, self.decoder.counters
-        sc = cfg.scenario
-        return FlightResult(
-            scenario=sc.name, complete=complete, error=self.error,
-            board={"kind": cfg.board.kind, "lockstep": self.board.lockstep,
-                   "command_source": self.command_source, "pid": self.board.pid},
-            sim_ticks=self.sim_ticks, wall_seconds=self.wall_seconds, epochs=self.epochs_done,
-            start_utc_iso=f"{sc.start_date}T{sc.start_utc}Z", waypoints=self.waypoints,
-            waypoints_lat_lon=self.waypoints_lat_lon, h_d_m=cfg.firmware.h_d_m,
-            waypoint_switches=list(self.monitor.switches), stats=self.stats,
-            telemetry_records=self.telemetry_records, telemetry_errors=dec.rejected_spans,
-            telemetry_resyncs=dec.resyncs, calibration_packets=list(self.calibrations),
-            firmware_findings=list(self.findings), faults_injected=self.faults.injected,
-            uart0_tx_sha256=self.tx_hash.hexdigest(),
+        board = self.board
+        return self.recorder.result(
+            complete, error=self.error,
+            board={"kind": self.cfg.board.kind, "lockstep": board.lockstep,
+                   "command_source": "dac" if self.commands is None else "telemetry", "pid": board.pid},
+            sim_ticks=self.sim_ticks, faults_injected=self.faults.injected,
             lateness_s=self.pacing.lateness_s if self.pacing is not None else (),
-            startup_seconds=self.startup_seconds,
-            capture=self.capture.summary() if self.capture is not None else None,
-            pilot_override=self._pilot_override(),
-            crashed_at_s=self.envelope.crashed_at_s, envelope_exceedances=self.envelope.exceedances)
-
-    def _pilot_override(self) -> dict | None:
-        """The safety pilot's report, from the fixes kept for it."""
-        if self.pilot is None:
-            return None
-        fixes = [{"t_s": t, "fix_sent": 1, "tlm_records": n} for t, n in zip(self._fix_t_s, self._fix_records)]
-        return self.pilot.summary(fixes)
+            capture=self.gps.capture.summary() if self.gps.capture is not None else None)
 
     def summary(self, complete: bool) -> dict:
         """summary.json of the flight so far."""
         return build_summary(self.result(complete), self.cfg.criteria)
 
 
+class TelemetryCommands:
+    """The loop closed through the telemetry record's pitch and roll commands (a board
+    without an io link): each record's angles become the four DAC voltages the
+    firmware's actuate functions would have written.
+
+    Parameters
+    ----------
+    world : hil.world.World
+    vmax_v, voffset_v : float
+        The firmware's actuate constants (V).
+    """
+
+    def __init__(self, world, vmax_v: float, voffset_v: float):
+        self.world, self.span_v = world, vmax_v - voffset_v
+
+    def _split(self, angle_deg) -> tuple[float, float]:
+        if angle_deg is None or not math.isfinite(angle_deg):
+            return 0.0, 0.0
+        v = self.span_v * math.sin(math.radians(angle_deg))
+        return (v, 0.0) if v >= 0 else (0.0, -v)
+
+    def apply(self, rec) -> None:
+        pp, pm = self._split(rec.pitch_cmd_deg)
+        bp, bm = self._split(rec.roll_cmd_deg)
+        self.world.dac_override_v = (pp, bp, pm, bm)
+
+
 def _utc_start(start_date: str, start_utc: str) -> datetime.datetime:
     return datetime.datetime.fromisoformat(f"{start_date}T{start_utc}")
 
 
-class _Wire:
-    """The uart0 bytes on their way to the board, each with its arrival tick.
-
-    Parameters
-    ----------
-    baud : int
-        The line rate: byte ``k`` of a burst that starts at tick ``b`` has arrived at
-        :func:`hil.sensors.gps.byte_schedule`'s tick.
-    """
-
-    def __init__(self, baud: int):
-        self.baud = baud
-        self.data = b""
-        self.ticks: list[int] = []
-        self.pos = 0            # first byte not yet handed over
-        self._sorted = True     # arrival ticks non-decreasing from pos on (bisect works)
-
-    def add(self, data: bytes, start_tick: int, ticks: list | None = None) -> None:
-        """Queue a fix's bytes, the first starting at ``start_tick``, or arriving at
-        ``ticks`` if given (what is still pending stays in front)."""
-        if ticks is None:
-            ticks = byte_schedule(data, baud=self.baud, start_tick=start_tick, aclk_hz=ACLK_HZ)
-        pending = self.ticks[self.pos:]
-        # Bursts overlap only at rates too slow for a fix a second; then stay with the
-        # scan until the queue has emptied.
-        self._sorted = (self._sorted or not pending) and not (pending and ticks and pending[-1] > ticks[0])
-        self.data = self.data[self.pos:] + data
-        self.ticks = pending + ticks
-        self.pos = 0
-
-    def _arrived(self, now_tick: int) -> int:
-        """End of the bytes from ``pos`` on that have arrived by ``now_tick`` (in order)."""
-        if self._sorted:
-            return bisect.bisect_right(self.ticks, now_tick, self.pos)
-        end, ticks = self.pos, self.ticks
-        while end < len(ticks) and ticks[end] <= now_tick:
-            end += 1
-        return end
-
-    def due_runs(self, now_tick: int) -> list:
-        """Runs of bytes to hand a lock-step board at ``now_tick``: [(start, end)].
-
-        Bytes go over in runs that end just after a ``*`` (where an NMEA sentence's data
-        ends, and where the firmware acts on it) or at the end of the burst, each at the
-        arrival tick of its last byte. The board's ADC conversions thus fall between the
-        same bytes as on the wire, to the tick, at a few barriers per fix.
-        """
-        end = self._arrived(now_tick)
-        start = self.pos
-        if end == start:
-            return []
-        runs = []
-        data = self.data
-        star = data.find(b"*", start, end)
-        while star >= 0:
-            runs.append((start, star + 1))
-            start = star + 1
-            star = data.find(b"*", start, end)
-        n = len(self.ticks)
-        if end == n and start < n:
-            runs.append((start, n))
-        if runs:
-            self.pos = runs[-1][1]
-        return runs
-
-    def due_bytes(self, now_tick: int) -> list:
-        """All bytes that have arrived by ``now_tick``, as one run (a real board)."""
-        end = self._arrived(now_tick)
-        runs = [(self.pos, end)] if end > self.pos else []
-        self.pos = end
-        return runs
-
-    def completes_fix(self, end: int) -> bool:
-        """True if the run ending at ``end`` ends the last sentence queued (its ``*``)."""
-        return self.data[end - 1] == 0x2A and self.data.find(b"*", end) < 0
-
-    def next_run_tick(self) -> int | None:
-        """Arrival tick of the end of the next run :meth:`due_runs` will give."""
-        if self.pos >= len(self.ticks):
-            return None
-        star = self.data.find(b"*", self.pos)
-        return self.ticks[star] if star >= 0 else self.ticks[-1]
-
-
-def _diff(a, b):
-    if a is None or b is None or not (math.isfinite(a) and math.isfinite(b)):
-        return None
-    return a - b
+def _step_of(t_s: float | None, steps_per_s: int) -> int | None:
+    """The step in which ``t_s`` falls (None for None)."""
+    return None if t_s is None else int(t_s * steps_per_s)

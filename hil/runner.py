@@ -162,8 +162,7 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
                 write_run_report(run_dir, cfg)   # report.html (docs/ci.md)
             return RunResult(summary, run_dir, summary["error"], [], time.monotonic() - t0)
         startup = time.monotonic() - t0
-        bench = Bench(cfg, board, writer, faults=FaultPlan.from_config(cfg))
-        bench.startup_seconds = startup
+        bench = Bench(cfg, board, writer, faults=FaultPlan.from_config(cfg), startup_seconds=startup)
         if hasattr(board, "attach_world"):
             board.attach_world(bench.world)     # the design board's "truth" measurements
         from hil.report.progress import RunProgress
@@ -239,14 +238,15 @@ def _start_plotter():
 
 def _plots(plotter, run_dir: Path) -> list:
     """The run's plots: the worker's, or drawn here (no worker, or it failed to answer)."""
-    from hil.report.plot_worker import PlotFailed
+    from hil.report.plot_worker import PlotFailed, PlotWorkerGone
     if plotter is not None:
         try:
             return plotter.result()
+        except PlotWorkerGone:
+            pass                # drawn here instead
         except PlotFailed as exc:
-            if "without an answer" not in str(exc):
-                click.echo(f"hil: no plots: {exc}", err=True)
-                return []
+            click.echo(f"hil: no plots: {exc}", err=True)
+            return []
     from hil.report.plots import PlotError, plot_run
     try:
         return plot_run(run_dir)
