@@ -7,7 +7,7 @@ repository's tests use it with no conftest::
     def test_flies_the_square(hil_result):
         assert hil_result.summary["waypoint_switches"]
 
-Options (``pytest --help``, group ``hil``): ``--hil-config FILE``, ``--hil-board``,
+Options (``pytest --help``, group ``hil``): ``--hil-config FILE``, ``--hil-board``, ``--hil-firmware``,
 ``--hil-uart0``, ``--hil-io``, ``--hil-baud``, ``--hil-set SECTION.KEY=VALUE``,
 ``--hil-out DIR``, ``--hil-keep failed|all|none``.
 
@@ -31,6 +31,7 @@ import json
 import math
 import os
 import re
+import shlex
 import shutil
 import tomllib
 from dataclasses import dataclass
@@ -44,7 +45,7 @@ if TYPE_CHECKING:
     from hil.config import BenchConfig
 
 KEEP_CHOICES = ("failed", "all", "none")
-BOARD_CHOICES = ("emulated", "serial", "model")
+BOARD_CHOICES = ("emulated", "serial", "model", "native")
 MARKER = "hil_scenario"
 #: Longest run directory name; longer test ids are cut and given a hash of the whole.
 MAX_DIR_NAME = 120
@@ -62,6 +63,8 @@ def pytest_addoption(parser):
     g.addoption("--hil-config", metavar="FILE", default="bench.toml",
                 help="Bench file the runs start from (default: bench.toml).")
     g.addoption("--hil-board", choices=BOARD_CHOICES, help="Override board.kind.")
+    g.addoption("--hil-firmware", metavar="SRC.c", action="append", default=[],
+                help="native: a C file of your firmware (repeatable); sets board.firmware (docs/native-board.md).")
     g.addoption("--hil-uart0", metavar="PORT", help="uart0 port or pyserial URL of a real board.")
     g.addoption("--hil-io", metavar="PORT", help="io port of a real board's bridge.")
     g.addoption("--hil-baud", metavar="N", type=int, help="uart0 baud rate.")
@@ -97,7 +100,7 @@ class _Settings:
 
 def _explicit(config) -> bool:
     o = config.option
-    return bool(o.hil_set or o.hil_board or o.hil_uart0 or o.hil_io or o.hil_baud
+    return bool(o.hil_set or o.hil_board or o.hil_firmware or o.hil_uart0 or o.hil_io or o.hil_baud
                 or o.hil_config != "bench.toml")
 
 
@@ -108,12 +111,15 @@ def pytest_configure(config):
         "criterion fails the test unless check=False.")
     o = config.option
     sets, options = list(o.hil_set), {}
-    for key, option, value in (("board.kind", "--hil-board", o.hil_board), ("board.uart0", "--hil-uart0", o.hil_uart0),
+    # Firmware paths as the user typed them, relative to where pytest was started.
+    invocation = Path(config.invocation_params.dir)
+    firmware = " ".join(shlex.quote(str(invocation / f)) for f in o.hil_firmware) or None
+    for key, option, value in (("board.kind", "--hil-board", o.hil_board), ("board.firmware", "--hil-firmware", firmware),
+                               ("board.uart0", "--hil-uart0", o.hil_uart0),
                                ("board.io", "--hil-io", o.hil_io), ("board.baud", "--hil-baud", o.hil_baud)):
         if value is not None:
             sets.append(f"{key}={json.dumps(value)}")
             options[sets[-1]] = f"{option} {value}"
-    invocation = Path(config.invocation_params.dir)
     worker = getattr(config, "workerinput", {}).get("workerid", "main")
     settings = _Settings(config_path=invocation / o.hil_config, sets=sets,
                          out_dir=invocation / (o.hil_out or os.path.join("runs", "pytest")),

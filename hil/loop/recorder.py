@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+import re
 from array import array
 from dataclasses import dataclass, field
 
@@ -36,6 +37,10 @@ class EpochState:
     truth: dict = field(default_factory=dict)
 
 
+#: `` at FILE:LINE`` ending a finding's text.
+_SOURCE_AT = re.compile(r" at (\S+):(\d+)$")
+
+
 class Findings:
     """The firmware's findings (``E`` lines): once it starts, the firmware repeats the
     same undefined operation at every fix, so one entry per run of fixes in a row, with
@@ -56,6 +61,9 @@ class Findings:
             entry["last_t_s"] = t
             return
         entry = {"t_s": t, "kind": kind, "where": where, "count": 1, "last_t_s": t}
+        at = _SOURCE_AT.search(where)
+        if at:          # a native board's finding names the C source line (docs/native-board.md)
+            entry["file"], entry["line"] = at.group(1), int(at.group(2))
         self.entries.append(entry)
         self._open[(kind, where)] = entry
 

@@ -21,7 +21,7 @@ COVERAGE_JSON = "coverage.json"
 COVERAGE_TXT = "coverage.txt"
 
 
-def _gcovr(args: list[str], cwd: Path) -> str | None:
+def gcovr(args: list[str], cwd: Path) -> str | None:
     """Run gcovr; None and a note on stderr if it cannot."""
     proc = subprocess.run([sys.executable, "-m", "gcovr", *args], capture_output=True, text=True, cwd=cwd)
     if proc.returncode != 0:
@@ -57,7 +57,7 @@ def write_coverage(run_dir: Path, sources: list[str]) -> dict | None:
     root = os.path.commonpath([os.path.dirname(p) for p in paths])
     only = "|".join(re.escape(p) for p in paths)
     args = ["--root", root, "--filter", only, "--object-directory", str(cov), str(cov), "--gcov-ignore-parse-errors=all"]
-    if _gcovr([*args, "--json", str(run_dir / COVERAGE_JSON), "--txt", str(run_dir / COVERAGE_TXT)],
+    if gcovr([*args, "--json", str(run_dir / COVERAGE_JSON), "--txt", str(run_dir / COVERAGE_TXT)],
               run_dir) is None:
         return None
     try:

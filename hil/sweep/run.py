@@ -13,6 +13,7 @@ from typing import Callable
 
 from hil.outlock import DirLock, DirLocked
 from hil.sweep import results as res
+from hil.sweep.coverage import merge_coverage
 from hil.sweep.journal import AppendLog
 from hil.sweep.spec import RunSpec, SweepError, SweepSpec, expand, load_sweep, validate
 
@@ -143,6 +144,9 @@ def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: s
         summary = res.sweep_summary(spec, runs, rows, crit, executor.name, clock.monotonic() - t0, interrupted)
         if resume:
             summary["resumed"] = {"kept": len(found.rows), "flown_again": found.again, "torn_line_dropped": found.torn}
+        coverage = merge_coverage(out)        # a native firmware's lines and branches over all runs
+        if coverage is not None:
+            summary["coverage"] = coverage
         res.write_json(out / "sweep.json", summary)
         if plots and rows:
             from hil.sweep.plots import plot_sweep

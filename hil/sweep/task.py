@@ -16,6 +16,7 @@ import time
 from pathlib import Path
 from typing import Callable
 
+from hil.sweep.coverage import keep_run_coverage
 from hil.sweep.spare import SpareBoards
 
 KEEP_CHOICES = ("failed", "all", "none")
@@ -106,6 +107,7 @@ def run_task(task: dict, warm: bool = True, deliver: Callable[[dict], None] | No
     except Exception as exc:  # a defect in a run is a lost run, never a lost sweep
         error, exit_code = f"{type(exc).__name__}: {exc}", 3
     track = _track(run_dir)
+    keep_run_coverage(run_dir, runs_dir.parent, task["run_id"])     # a native board's, for the merge
     kept = run_dir.exists() and (keep == "all" or (keep == "failed" and exit_code != 0))
     if run_dir.exists() and not kept:
         shutil.rmtree(run_dir, ignore_errors=True)
