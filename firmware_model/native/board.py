@@ -27,7 +27,7 @@ ISR_BUDGET_BLOCKS = 20_000_000
 MAX_ISR_RUNS = 100_000
 
 _EV_TX0, _EV_SPI, _EV_P5, _EV_FINDING = 1, 2, 3, 4
-_STOPS = {0: "running", 1: "idle", 2: "budget", 3: "lpm", 4: "delivered", 5: "hung", 6: "returned"}
+_STOPS = {0: "running", 1: "idle", 2: "budget", 3: "lpm", 4: "hung", 5: "returned"}
 
 
 class NativeFinding(str):

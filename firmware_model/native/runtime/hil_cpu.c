@@ -19,6 +19,7 @@
 #include <string.h>
 #include <sys/mman.h>
 #include <sys/time.h>
+#include <setjmp.h>
 #include <ucontext.h>
 #include <unistd.h>
 
@@ -36,8 +37,7 @@ extern const struct hil_vector *const __stop_hil_vectors[] __attribute__((weak, 
 extern char __hil_fw_start[] __attribute__((weak, visibility("hidden")));
 extern char __hil_fw_end[] __attribute__((weak, visibility("hidden")));
 
-enum { MODE_DELIVER, MODE_RUN_MAIN };
-enum { STOP_NONE, STOP_IDLE, STOP_BUDGET, STOP_LPM, STOP_DELIVERED, STOP_HUNG, STOP_RETURNED };
+enum { STOP_NONE, STOP_IDLE, STOP_BUDGET, STOP_LPM, STOP_HUNG, STOP_RETURNED };
 #define SR_GIE 0x0008u
 #define SR_CPUOFF 0x0010u
 #define N_VECTORS 32
@@ -55,7 +55,10 @@ static struct {
     int depth;                      /* ISR nesting: 0 = main */
     uint16_t frame_sr[MAX_DEPTH];   /* the SR each ISR will restore on RETI */
     int frame_vector[MAX_DEPTH];
-    int mode, stop, started, hung, in_cpu;
+    int stop, started, hung;
+    int in_cpu;                     /* firmware code is running (main's context or an ISR on the host's stack) */
+    int on_host;                    /* the running ISRs were taken while main was parked: on the host's stack */
+    jmp_buf escape;                 /* how a hung ISR on the host's stack leaves */
     volatile sig_atomic_t spin;     /* on_spin found the CPU in an empty endless loop */
     uintptr_t last_pc;              /* the firmware's last block, for a crash report */
     ucontext_t host, cpu;
@@ -97,23 +100,23 @@ static struct {
 
 static size_t fw_bytes(void) { return __hil_fw_start ? (size_t)(__hil_fw_end - __hil_fw_start) : 0; }
 
-static int idle_matches(uintptr_t pc, uintptr_t sp)
+static int idle_matches(uintptr_t pc, uintptr_t sp, const uint64_t cs[6])
 {
     size_t fw = fw_bytes(), stack_len = (size_t)((uintptr_t)(cpu.stack + STACK_BYTES) - sp);
     if (!idle.valid || idle.pc != pc || idle.sp != sp || idle.io != hil_io_count || idle.sr != cpu.sr
-        || memcmp(idle.cs, hil_cs, sizeof hil_cs) != 0 || idle.stack_len != stack_len)
+        || memcmp(idle.cs, cs, sizeof idle.cs) != 0 || idle.stack_len != stack_len)
         return 0;
     if (memcmp(idle.state, __hil_fw_start, fw) != 0) return 0;
     return memcmp(idle.state + fw, (const void *)sp, stack_len) == 0;
 }
 
-static void idle_checkpoint(uintptr_t pc, uintptr_t sp)
+static void idle_checkpoint(uintptr_t pc, uintptr_t sp, const uint64_t cs[6])
 {
     size_t fw = fw_bytes(), stack_len = (size_t)((uintptr_t)(cpu.stack + STACK_BYTES) - sp);
     if (fw + stack_len > IDLE_STATE_BYTES) { idle.valid = 0; return; }   /* too big to compare: budget only */
     idle.valid = 1;
     idle.pc = pc; idle.sp = sp; idle.io = hil_io_count; idle.sr = cpu.sr; idle.stack_len = stack_len;
-    memcpy(idle.cs, hil_cs, sizeof hil_cs);
+    memcpy(idle.cs, cs, sizeof idle.cs);
     memcpy(idle.state, __hil_fw_start, fw);
     memcpy(idle.state + fw, (const void *)sp, stack_len);
 }
@@ -129,21 +132,28 @@ static void park(int why)
     cpu.in_cpu = 1;
 }
 
-static void resume(int mode)
+static void resume(void)
 {
     if (!cpu.started || cpu.hung) return;
-    cpu.mode = mode;
     cpu.stop = STOP_NONE;
     swapcontext(&cpu.host, &cpu.cpu);
 }
 
 /* ---- interrupts -------------------------------------------------------------------- */
-static void hang(const char *what)
+/* The board is hung until the next power-on: the running code is abandoned where it is
+ * (main's context is never resumed; ISRs on the host's stack are left by longjmp). */
+static void stop_forever(void)
 {
     cpu.hung = 1;
+    if (cpu.on_host) _longjmp(cpu.escape, 1);
+    for (;;) park(STOP_HUNG);       /* never resumed: power_on starts a new context */
+}
+
+static void hang(const char *what)
+{
     hil_finding("endless-loop in %s: %s = the board hangs until reset", cpu.isr_name[cpu.frame_vector[cpu.depth - 1]]
                 ? cpu.isr_name[cpu.frame_vector[cpu.depth - 1]] : "an interrupt", what);
-    for (;;) park(STOP_HUNG);       /* never resumed: power_on starts a new context */
+    stop_forever();
 }
 
 static void deliver(int vector)
@@ -151,10 +161,9 @@ static void deliver(int vector)
     int slot = vector / 2;           /* IAR numbers vectors by byte offset */
     void (*isr)(void) = cpu.isr[slot];
     if (isr == NULL) {
-        cpu.hung = 1;
         hil_finding("unhandled-interrupt in the vector table: vector %d = requested and enabled, but the "
                     "firmware has no ISR for it (the CPU would jump through an unprogrammed vector)", vector);
-        for (;;) park(STOP_HUNG);
+        stop_forever();
     }
     if (cpu.depth >= MAX_DEPTH) return;   /* nesting this deep: wait until one returns */
     periph_serviced(vector);
@@ -192,7 +201,12 @@ HIL_HIDDEN void cpu_take_interrupts(void)
 {
     if (cpu.in_cpu) return;          /* the firmware's own write: taken at its next block */
     if (!cpu.started || cpu.hung || !(cpu.sr & SR_GIE) || periph_pending_vector() < 0) return;
-    resume(MODE_DELIVER);
+    /* Main is parked at a block: the interrupts run now, on the host's stack rather than
+     * main's (where an ISR's frame sits changes nothing the firmware can see), which
+     * spares two context switches per interrupt. */
+    cpu.in_cpu = cpu.on_host = 1;
+    if (_setjmp(cpu.escape) == 0) take_interrupts();
+    cpu.in_cpu = cpu.on_host = 0;
 }
 
 HIL_HIDDEN uint64_t cpu_now_ticks(void) { return cpu.aclk_ticks; }
@@ -201,6 +215,8 @@ HIL_HIDDEN uint64_t cpu_now_ticks(void) { return cpu.aclk_ticks; }
 HIL_HIDDEN void hil_block(uintptr_t pc, uintptr_t sp)
 {
     if (!cpu.in_cpu) return;         /* firmware code outside the CPU: a constructor at load */
+    uint64_t cs[6];                  /* this block's: an ISR taken below writes hil_cs again */
+    memcpy(cs, hil_cs, sizeof cs);
     cpu.blocks_total++;
     cpu.last_pc = pc;
     periph_flush();
@@ -221,23 +237,20 @@ HIL_HIDDEN void hil_block(uintptr_t pc, uintptr_t sp)
     }
     for (;;) {
         take_interrupts();
-        if (cpu.mode == MODE_RUN_MAIN) {
-            if (++cpu.main_blocks > cpu.budget_main) {
-                park(STOP_BUDGET);
-                continue;
-            }
-            if (idle_matches(pc, sp)) {
-                park(STOP_IDLE);
-                continue;
-            }
-            if (++idle.lam >= idle.power) {
-                idle_checkpoint(pc, sp);
-                idle.power *= 2;
-                idle.lam = 0;
-            }
-            return;
+        if (++cpu.main_blocks > cpu.budget_main) {
+            park(STOP_BUDGET);
+            continue;
         }
-        park(STOP_DELIVERED);
+        if (idle_matches(pc, sp, cs)) {
+            park(STOP_IDLE);
+            continue;
+        }
+        if (++idle.lam >= idle.power) {
+            idle_checkpoint(pc, sp, cs);
+            idle.power *= 2;
+            idle.lam = 0;
+        }
+        return;
     }
 }
 
@@ -372,7 +385,7 @@ int hil_power_on(void)
     makecontext(&cpu.cpu, cpu_entry, 0);
     cpu.started = 1;
     cpu.main_blocks = 0;
-    resume(MODE_RUN_MAIN);
+    resume();
     proxy_add(&proxy_main, cpu.main_blocks);
     return cpu.stop;
 }
@@ -399,7 +412,7 @@ int hil_main_pass(void)
 {
     if (!cpu.started || cpu.hung) return STOP_HUNG;
     cpu.main_blocks = 0;
-    resume(MODE_RUN_MAIN);
+    resume();
     proxy_add(&proxy_main, cpu.main_blocks);
     return cpu.stop;
 }
@@ -523,15 +536,13 @@ static void install_crash_handlers(void)
 HIL_HIDDEN void __hil_exit(int16_t status)
 {
     hil_finding("exit in the firmware: exit(%d) = called; the board idles", status);
-    cpu.hung = 1;
-    for (;;) park(STOP_HUNG);
+    stop_forever();
 }
 
 HIL_HIDDEN void __hil_abort(void)
 {
     hil_finding("abort in the firmware: abort() = called; the board idles");
-    cpu.hung = 1;
-    for (;;) park(STOP_HUNG);
+    stop_forever();
 }
 
 void hil_set_analog(double a0_v, double a1_v, double a2_v, double a3_v)
