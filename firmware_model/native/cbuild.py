@@ -271,7 +271,10 @@ def _compile_flags(options: BuildOptions) -> list[str]:
     if options.sanitize:
         flags += SANITIZE_FLAGS
     if options.coverage:
-        flags += ["--coverage", "-fprofile-update=single"]
+        # Atomic counter updates are one call each, with no register kept across the
+        # hook as a plain "load, add, store" keeps it: main's registers stay main's own,
+        # and idle detection sees the same state at the same block again.
+        flags += ["--coverage", "-fprofile-update=atomic"]
     return flags + list(options.cflags)
 
 

@@ -111,6 +111,33 @@ def _file_link(path: Path) -> str:
             f'<span class="muted">{_size(size)}, {where}</span></li>')
 
 
+def _native_body(native: dict) -> str:
+    """The native board's build, timing proxy and coverage (docs/native-board.md)."""
+    out = [f"<p>Build <code>{escape(str(native.get('build')))}</code>, -{escape(str(native.get('opt')))}"
+           f"{', sanitizer on' if native.get('sanitize') else ''}.</p>"]
+    proxy = native.get("timing_proxy") or {}
+    rows: list[tuple] = []
+    for name, p in [("main (per pass)", proxy.get("main") or {})] + sorted((proxy.get("isrs") or {}).items()):
+        label = name if name.startswith("main") else f"{name} ({p.get('vector', '')})"
+        rows.append((label, p.get("runs", ""), p.get("median_blocks", ""), p.get("worst_blocks", ""),
+                     number(p.get("mean_blocks"), 1)))
+    if rows:
+        out.append(_table(("code", "runs", "median blocks", "worst blocks", "mean blocks"), rows,
+                          num_cols=(1, 2, 3, 4)))
+        out.append(f'<p class="muted">{escape(str(native.get("timing_note", "")))}</p>')
+    cov = native.get("coverage")
+    if isinstance(cov, dict) and "files" in cov:
+        out.append(_table(("file", "lines run", "branches taken"), [
+            (name, f"{f['lines_covered']} of {f['lines']}", f"{f['branches_taken']} of {f['branches']}")
+            for name, f in sorted(cov["files"].items())] + [
+            ("all", f"{cov['lines_covered']} of {cov['lines']} ({number(cov['line_percent'], 1)} %)",
+             f"{cov['branches_taken']} of {cov['branches']} ({number(cov['branch_percent'], 1)} %)")]))
+        out.append('<p class="muted">coverage.txt lists the lines that did not run.</p>')
+    elif isinstance(cov, dict):
+        out.append(_empty(f"coverage: {cov.get('error', 'none')}"))
+    return "\n".join(out)
+
+
 def render_report(run_dir: Path | str) -> str:
     """The page for a run directory, as text (see the module docstring)."""
     run_dir = Path(run_dir)
@@ -170,6 +197,10 @@ def render_report(run_dir: Path | str) -> str:
         + (_empty(f"All after the switch onto the last waypoint at {number(ends, 0)} s: the firmware has no "
                   "waypoint left to fly to (README, First run).") if after else ""))
         if findings else _empty("none")))
+
+    native = s.get("native")
+    if isinstance(native, dict):
+        parts.append(_section("native", "Native firmware", _native_body(native)))
 
     pilot = s.get("pilot_override")
     if isinstance(pilot, dict):

@@ -71,6 +71,8 @@ def test_the_summary_has_the_timing_proxy_and_the_coverage(checked_run):
     assert isrs["sentence_rx"]["runs"] == len((out / "uart0-rx.bin").read_bytes())
     assert abs(isrs["codes_ready"]["runs"] - 10 * (20 + 0.5)) <= 2
     assert isrs["sentence_rx"]["worst_blocks"] >= isrs["sentence_rx"]["median_blocks"] > 0
+    # gcov's counters do not keep main from being idle (its budget is 1,000,000 blocks a pass).
+    assert native["timing_proxy"]["main"]["worst_blocks"] < 100_000
     cov = native["coverage"]
     assert set(cov["files"]) == {"record.c", "record_fields.c"}
     # Every line runs in flight; the buffer guard's other branch (a sentence past 95

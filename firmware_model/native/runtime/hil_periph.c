@@ -401,6 +401,24 @@ static inline void on_write(void *p, unsigned n)
 HOOKS(1) HOOKS(2) HOOKS(4) HOOKS(8) HOOKS(16)
 HIL_HIDDEN void __tsan_read_range(void *p, size_t n) { on_read(p, (unsigned)n); }
 HIL_HIDDEN void __tsan_write_range(void *p, size_t n) { on_write(p, (unsigned)n); }
+/* gcov's counters with -fprofile-update=atomic (a coverage build), through TSan's
+ * interface: one thread, so a plain add. */
+HIL_HIDDEN uint64_t __tsan_atomic64_fetch_add(volatile uint64_t *p, uint64_t v, int order)
+{
+    (void)order;
+    uint64_t old = *p;
+    *p = old + v;
+    return old;
+}
+
+HIL_HIDDEN uint32_t __tsan_atomic32_fetch_add(volatile uint32_t *p, uint32_t v, int order)
+{
+    (void)order;
+    uint32_t old = *p;
+    *p = old + v;
+    return old;
+}
+
 HIL_HIDDEN void __tsan_init(void) {}
 HIL_HIDDEN void __tsan_func_entry(void *p) { (void)p; }
 HIL_HIDDEN void __tsan_func_exit(void) {}
