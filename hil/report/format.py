@@ -301,6 +301,20 @@ def status(summary: dict, error: str | None = None) -> str:
     return "PASSED" if summary.get("passed") else "FAILED"
 
 
+def native_text(native: dict) -> str:
+    """One line on a native board's build, busiest ISR and coverage (docs/native-board.md)."""
+    parts = [f"{native.get('build')} -{native.get('opt')}" + (", sanitizer on" if native.get("sanitize") else "")]
+    isrs = (native.get("timing_proxy") or {}).get("isrs") or {}
+    if isrs:
+        name, p = max(isrs.items(), key=lambda kv: kv[1].get("worst_blocks", 0))
+        parts.append(f"longest ISR {name}: {p.get('worst_blocks')} blocks (median {p.get('median_blocks')})")
+    cov = native.get("coverage")
+    if isinstance(cov, dict) and "lines" in cov:
+        parts.append(f"coverage {number(cov['line_percent'], 1)} % of lines, {number(cov['branch_percent'], 1)} % "
+                     "of branches (coverage.txt)")
+    return "; ".join(parts)
+
+
 def summary_text(summary: dict, run_dir: Path | str, error: str | None = None) -> str:
     """The terminal summary of a run: figures and criteria aligned, then where the files are.
 
@@ -339,6 +353,9 @@ def summary_text(summary: dict, run_dir: Path | str, error: str | None = None) -
     scored = scoring_text(s)
     if scored:
         lines.append(f"scored: {scored}")
+    native = s.get("native")
+    if isinstance(native, dict):
+        lines.append(f"native firmware: {native_text(native)}")
     for title, items in (("faults injected", fault_texts(s)), ("pilot override", pilot_texts(s))):
         if items:
             lines.append(f"{title}:")

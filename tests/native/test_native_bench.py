@@ -208,3 +208,14 @@ def test_my_firmware_sends_records(hil_run):
                            *firmware, "test_mine.py"], capture_output=True, text=True, cwd=tmp_path,
                           env={**os.environ, **cache_env}, timeout=600)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+
+
+def test_the_terminal_summary_and_report_html_show_the_native_build(checked_run):
+    from hil.report.format import summary_text
+    from hil.report.html import render_report
+    _, out = checked_run
+    summary = json.loads((out / "summary.json").read_text())
+    line = next(ln for ln in summary_text(summary, out).splitlines() if ln.startswith("native firmware: "))
+    assert summary["native"]["build"] in line and "longest ISR sentence_rx" in line and "% of lines" in line
+    page = render_report(out)
+    assert '<section id="native">' in page and "record_fields.c" in page and "codes_ready (ADC12_VECTOR)" in page
