@@ -14,7 +14,7 @@ import shutil
 from pathlib import Path
 
 from firmware_model.native.cbuild import LIBRARY, load_build
-from firmware_model.native.shim import vector_name, VECTORS
+from firmware_model.native.shim import ALIASES, REGISTERS, VECTORS, vector_name
 
 #: Blocks main may run in one pass before it is stopped (a barrier; a firmware whose
 #: main is never idle costs this much per barrier).
@@ -27,6 +27,8 @@ ISR_BUDGET_BLOCKS = 20_000_000
 MAX_ISR_RUNS = 100_000
 
 _EV_TX0, _EV_SPI, _EV_P5, _EV_FINDING = 1, 2, 3, 4
+_REGISTERS = {r.name: r for r in REGISTERS}
+_REGISTERS.update({alias: _REGISTERS[name] for alias, name in ALIASES.items()})
 _STOPS = {0: "running", 1: "idle", 2: "budget", 3: "lpm", 4: "hung", 5: "returned"}
 
 
@@ -59,6 +61,9 @@ class NativeBoard:
         lib.hil_vector_isr.restype = ctypes.c_char_p
         lib.hil_set_analog.argtypes = (ctypes.c_double,) * 4
         lib.hil_set_digital.argtypes = (ctypes.c_int,) * 3
+        lib.hil_reg_write.argtypes = (ctypes.c_uint, ctypes.c_uint, ctypes.c_uint)
+        lib.hil_reg_read.argtypes = (ctypes.c_uint, ctypes.c_uint)
+        lib.hil_reg_read.restype = ctypes.c_uint
         lib.hil_configure(MAIN_BUDGET_BLOCKS, ISR_BUDGET_BLOCKS, MAX_ISR_RUNS)
         lib.hil_proxy_reset()       # a library loaded before in this process: a new board all the same
         self._load_symbols()
@@ -151,6 +156,22 @@ class NativeBoard:
                 events.append(("FINDING", NativeFinding(raw[k + 3:k + 3 + length].decode("utf-8", "replace"))))
                 k += 3 + length
         return events
+
+    # ---- registers, for tests and tools ------------------------------------------------------
+    def read_register(self, name: str) -> int:
+        """A register by its msp430x14x.h name, read as the firmware would (with its effects)."""
+        reg = _REGISTERS[name]
+        return int(self.lib.hil_reg_read(reg.address, reg.width // 8))
+
+    def write_register(self, name: str, value: int) -> None:
+        """A register by name, written as the firmware would (its effects follow)."""
+        reg = _REGISTERS[name]
+        self.lib.hil_reg_write(reg.address, reg.width // 8, value)
+
+    @property
+    def timer_out1(self) -> int:
+        """Timer A's OUT1 level (the ADC12's trigger)."""
+        return int(self.lib.hil_timer_out1())
 
     # ---- what the run tells about the firmware -----------------------------------------------
     def timing_proxy(self) -> dict:

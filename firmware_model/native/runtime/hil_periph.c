@@ -423,3 +423,26 @@ HIL_HIDDEN void __tsan_init(void) {}
 HIL_HIDDEN void __tsan_func_entry(void *p) { (void)p; }
 HIL_HIDDEN void __tsan_func_exit(void) {}
 HIL_HIDDEN void __tsan_vptr_update(void *p, void *q) { (void)p; (void)q; }
+
+/* ---- registers from outside the firmware ------------------------------------------------ */
+/* A register as the firmware would read or write it (the effects included), for tests
+ * and tools: the emulated board's registers are plain attributes, these are the same
+ * registers here. A request a write raises is not taken (call no firmware). */
+void hil_reg_write(unsigned addr, unsigned size, unsigned value)
+{
+    if (addr + size > HIL_SFR_BYTES) return;
+    flush();
+    if (size == 2) set16(addr, (uint16_t)value); else set8(addr, (uint8_t)value);
+    periph_after_write(addr, size);
+}
+
+unsigned hil_reg_read(unsigned addr, unsigned size)
+{
+    if (addr + size > HIL_SFR_BYTES) return 0;
+    flush();
+    periph_before_read(addr, size);
+    return size == 2 ? reg16(addr) : reg8(addr);
+}
+
+/* Timer A's OUT1 level (no register holds it). */
+int hil_timer_out1(void) { return out1; }
