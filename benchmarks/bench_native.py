@@ -26,17 +26,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_FIRMWARE = [str(ROOT / "tests/native/firmwares/record.c"), str(ROOT / "tests/native/firmwares/record_fields.c")]
 
-_RUN = r"""
-import json, resource, sys
-from hil.cli import main
-try:
-    main(sys.argv[1:], standalone_mode=False)
-except SystemExit:
-    pass
-r = resource.getrusage(resource.RUSAGE_CHILDREN)
-print(json.dumps({"board_cpu_s": r.ru_utime + r.ru_stime}))
-"""
-
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_board import _RUN  # noqa: E402  (the same measuring child: RUSAGE_CHILDREN of a hil run)
 
 def board_cpu(kind: str, duration_s: int, firmware: list[str], out: Path) -> float:
     args = [sys.executable, "-c", _RUN, "run", str(ROOT / "bench.toml"), "--quiet", "--out", str(out),

@@ -42,6 +42,26 @@ __all__ = ["Board", "Finding"]
 _PORT_ISR_LIMIT = 64
 
 
+def check_voltages(volts: tuple) -> tuple[float, float, float, float]:
+    """A0..A3 as floats (V), or ValueError naming the input that is not a finite voltage."""
+    for k, v in enumerate(volts):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise ValueError(f"A{k}: expected a finite voltage, got {v!r}")
+    a0, a1, a2, a3 = (float(v) for v in volts)
+    return a0, a1, a2, a3
+
+
+def check_pin(port: int, bit: int, level: int) -> None:
+    """ValueError unless P``port``.``bit`` = ``level`` is a digital input the board takes
+    (P1 or P2, the ports with interrupt capability; bit 0..7; level 0 or 1)."""
+    if port not in (1, 2):
+        raise ValueError(f"port: expected 1 or 2 (P1, P2 take digital inputs), got {port!r}")
+    if isinstance(bit, bool) or bit not in range(8):
+        raise ValueError(f"bit: expected 0..7, got {bit!r}")
+    if level not in (0, 1) or isinstance(level, bool):
+        raise ValueError(f"level: expected 0 or 1, got {level!r}")
+
+
 class Board:
     """An MSP430F149 flight computer running the Appendix C firmware.
 
@@ -150,10 +170,7 @@ class Board:
                 and isfinite(a0_v) and isfinite(a1_v) and isfinite(a2_v) and isfinite(a3_v)):
             self._analog_v = volts     # the bench's ten a second: no more checks needed
             return
-        for k, v in enumerate(volts):
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise ValueError(f"A{k}: expected a finite voltage, got {v!r}")
-        self._analog_v = (float(a0_v), float(a1_v), float(a2_v), float(a3_v))
+        self._analog_v = check_voltages(volts)
 
     def set_digital_input(self, port: int, bit: int, level: int) -> None:
         """Drive pin P``port``.``bit`` from outside to ``level`` (0 or 1), held until
@@ -161,12 +178,7 @@ class Board:
 
         Only P1 and P2 (the ports with interrupt capability) take inputs in the model.
         """
-        if port not in (1, 2):
-            raise ValueError(f"port: expected 1 or 2 (P1, P2 take digital inputs), got {port!r}")
-        if isinstance(bit, bool) or bit not in range(8):
-            raise ValueError(f"bit: expected 0..7, got {bit!r}")
-        if level not in (0, 1) or isinstance(level, bool):
-            raise ValueError(f"level: expected 0 or 1, got {level!r}")
+        check_pin(port, bit, level)
         getattr(self.mcu, f"P{port}").drive(bit, level)
         if self._port_isrs:
             self._service_ports()

@@ -8,11 +8,11 @@ from __future__ import annotations
 
 import ctypes
 import json
-import math
 import os
 import shutil
 from pathlib import Path
 
+from firmware_model.board import check_pin, check_voltages
 from firmware_model.native.cbuild import LIBRARY, load_build
 from firmware_model.native.shim import ALIASES, REGISTERS, VECTORS, vector_name
 
@@ -113,20 +113,11 @@ class NativeBoard:
 
     def set_analog_inputs(self, a0_v: float, a1_v: float, a2_v: float, a3_v: float) -> None:
         """Voltages on A0..A3 (V), held until changed."""
-        volts = (a0_v, a1_v, a2_v, a3_v)
-        for k, v in enumerate(volts):
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise ValueError(f"A{k}: expected a finite voltage, got {v!r}")
-        self.lib.hil_set_analog(*(float(v) for v in volts))
+        self.lib.hil_set_analog(*check_voltages((a0_v, a1_v, a2_v, a3_v)))
 
     def set_digital_input(self, port: int, bit: int, level: int) -> None:
         """Drive pin P``port``.``bit`` to ``level``; an enabled port interrupt runs at once."""
-        if port not in (1, 2):
-            raise ValueError(f"port: expected 1 or 2 (P1, P2 take digital inputs), got {port!r}")
-        if isinstance(bit, bool) or bit not in range(8):
-            raise ValueError(f"bit: expected 0..7, got {bit!r}")
-        if level not in (0, 1) or isinstance(level, bool):
-            raise ValueError(f"level: expected 0 or 1, got {level!r}")
+        check_pin(port, bit, level)
         self.lib.hil_set_digital(port, bit, level)
 
     def take_events(self) -> list:

@@ -130,12 +130,16 @@ $GPVTG,090,T,,M,055.0,N,0101.9,K*4E
 """
 
 
-def test_check_reports_where_o0_and_o2_part(tmp_path, cache_env):
+def native_check(tmp_path: Path, firmware: str, cache_env: dict) -> subprocess.CompletedProcess:
     log = tmp_path / "two.nmea"
     log.write_text(_LOG)
-    proc = subprocess.run([sys.executable, "-m", "firmware_model", "native", "check",
-                           str(FIRMWARES / "flag_not_volatile.c"), "--nmea", str(log)],
-                          capture_output=True, text=True, env={**os.environ, **cache_env}, timeout=300)
+    return subprocess.run([sys.executable, "-m", "firmware_model", "native", "check", str(FIRMWARES / firmware),
+                           "--nmea", str(log)], capture_output=True, text=True, env={**os.environ, **cache_env},
+                          timeout=300)
+
+
+def test_check_reports_where_o0_and_o2_part(tmp_path, cache_env):
+    proc = native_check(tmp_path, "flag_not_volatile.c", cache_env)
     assert proc.returncode == 1, proc.stderr
     lines = proc.stdout.splitlines()
     # At O0 main answers each sentence's '*' with 'A' (0x41); at O2 it never does.
@@ -145,11 +149,7 @@ def test_check_reports_where_o0_and_o2_part(tmp_path, cache_env):
 
 
 def test_check_of_a_firmware_that_does_not_depend_on_the_optimiser_agrees(tmp_path, cache_env):
-    log = tmp_path / "two.nmea"
-    log.write_text(_LOG)
-    proc = subprocess.run([sys.executable, "-m", "firmware_model", "native", "check",
-                           str(FIRMWARES / "uart_echo.c"), "--nmea", str(log)],
-                          capture_output=True, text=True, env={**os.environ, **cache_env}, timeout=300)
+    proc = native_check(tmp_path, "uart_echo.c", cache_env)
     assert proc.returncode == 0 and "give the same" in proc.stdout
 
 
