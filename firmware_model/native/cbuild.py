@@ -249,6 +249,8 @@ def build(options: BuildOptions, cache_dir: Path | None = None) -> NativeBuild:
     sources = []
     for s in options.sources:
         p = Path(s).resolve()
+        if p.exists() and not p.is_file():
+            raise BuildError(f"{s}: not a regular file: expected a C source file of the firmware")
         if not p.is_file():
             raise BuildError(f"{s}: no such firmware source file")
         sources.append(p)

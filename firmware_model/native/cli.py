@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import io
 import json
+import os
 import shutil
 import sys
 from pathlib import Path
@@ -53,8 +54,12 @@ def _build(args: argparse.Namespace) -> int:
             print(f"firmware-model native build: -o {out}: exists and is not a native build directory",
                   file=sys.stderr)
             return 2
-        shutil.rmtree(out, ignore_errors=True)
-        shutil.copytree(directory, out)
+        try:
+            shutil.rmtree(out, ignore_errors=True)
+            shutil.copytree(directory, out)
+        except OSError as exc:
+            print(f"firmware-model native build: -o {out}: cannot write there: {exc.strerror or exc}", file=sys.stderr)
+            return 2
         directory = out
     if result.warnings and not args.json:
         print(result.warnings, file=sys.stderr, end="")
@@ -75,11 +80,28 @@ def replay_build(directory: Path, nmea: bytes, source: str) -> tuple[list[str], 
     return out.getvalue().splitlines(), err.getvalue()
 
 
+#: Largest NMEA log ``check`` reads (an hour at 1 Hz is some 400 kB).
+MAX_LOG_BYTES = 64 << 20
+
+
+def _read_log(path: str) -> bytes:
+    """The log's bytes; OSError for a file that is not a regular one or is too large."""
+    with open(path, "rb") as handle:
+        if not os.path.isfile(path):
+            raise OSError("not a regular file: expected an NMEA log")
+        data = handle.read(MAX_LOG_BYTES + 1)
+    if len(data) > MAX_LOG_BYTES:
+        raise OSError(f"larger than {MAX_LOG_BYTES >> 20} MiB: expected an NMEA log")
+    return data
+
+
 def _check(args: argparse.Namespace) -> int:
+    from firmware_model.replay_nmea import NmeaLogError
     try:
-        nmea = Path(args.nmea).read_bytes()
+        nmea = _read_log(args.nmea)
     except OSError as exc:
-        print(f"firmware-model native check: {args.nmea}: cannot read the NMEA log: {exc.strerror}", file=sys.stderr)
+        print(f"firmware-model native check: {args.nmea}: cannot read the NMEA log: {exc.strerror or exc}",
+              file=sys.stderr)
         return 2
     runs = {}
     for opt in (args.a, args.b):
@@ -88,7 +110,6 @@ def _check(args: argparse.Namespace) -> int:
         except BuildError as exc:
             print(f"firmware-model native check: -{opt}: {exc}", file=sys.stderr)
             return 2
-        from firmware_model.replay_nmea import NmeaLogError
         try:
             runs[opt] = replay_build(result.directory, nmea, args.nmea)
         except NmeaLogError as exc:
@@ -116,10 +137,14 @@ def _headers(args: argparse.Namespace) -> int:
     from firmware_model.native import shim
     from firmware_model.native.cbuild import INCLUDE_DIR
     out = Path(args.dir)
-    out.mkdir(parents=True, exist_ok=True)
-    for p in INCLUDE_DIR.iterdir():
-        shutil.copy(p, out / p.name)
-    (out / "msp430x14x.h").write_text(shim.device_header())
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        for p in INCLUDE_DIR.iterdir():
+            shutil.copy(p, out / p.name)
+        (out / "msp430x14x.h").write_text(shim.device_header())
+    except OSError as exc:
+        print(f"firmware-model native headers: {out}: cannot write there: {exc.strerror or exc}", file=sys.stderr)
+        return 2
     print(out)
     return 0
 

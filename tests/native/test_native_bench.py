@@ -219,3 +219,21 @@ def test_the_terminal_summary_and_report_html_show_the_native_build(checked_run)
     assert summary["native"]["build"] in line and "longest ISR sentence_rx" in line and "% of lines" in line
     page = render_report(out)
     assert '<section id="native">' in page and "record_fields.c" in page and "codes_ready (ADC12_VECTOR)" in page
+
+
+@pytest.mark.parametrize("args, words", [
+    (["build", "/tmp"], "/tmp: not a regular file: expected a C source file"),
+    (["build", "no-such-file.c"], "no-such-file.c: no such firmware source file"),
+    (["build", str(FIRMWARES / "uart_echo.c"), "-o", "/proc/hil-x"], "-o /proc/hil-x: cannot write there"),
+    (["headers", "/proc/hil-x"], "/proc/hil-x: cannot write there"),
+    (["check", str(FIRMWARES / "uart_echo.c"), "--nmea", "/dev/zero"], "/dev/zero: cannot read the NMEA log: not a "
+                                                                       "regular file"),
+    (["build", str(FIRMWARES / "no_main.c")], "the firmware has no main() (no_main.c)"),
+    (["build", str(FIRMWARES / "bad_vector.c")], "bad_vector.c:4: interrupt vector USCIAB0RX_VECTOR: the MSP430F149 "
+                                                 "has no such vector"),
+    (["build", str(FIRMWARES / "bad_register.c")], "UCA0CTL1 is not a register, bit or vector of the MSP430F149"),
+])
+def test_bad_input_to_the_native_commands_is_one_clear_line_and_exit_2(args, words, cache_env):
+    proc = subprocess.run([sys.executable, "-m", "firmware_model", "native", *args], capture_output=True, text=True,
+                          env={**os.environ, **cache_env}, timeout=300)
+    assert proc.returncode == 2 and words in proc.stderr and "Traceback" not in proc.stderr, proc.stderr
