@@ -533,7 +533,8 @@ class OutputConfig(msgspec.Struct, **_STRUCT):
     states_rate_hz: Annotated[float, key("Hz", "Rate of states.csv rows; must divide the step rate 1/dt_s.",
                                          ge=0.01, le=MAX_STEP_HZ, why="a row every 100 s at least; "
                                          + _RATE_WHY)] = 10.0
-    plots: Annotated[bool, key("", "Draw the PNG plots at the end of the run.")] = True
+    plots: Annotated[bool, key("", "Draw the PNG plots at the end of the run (default: as logs, since they are "
+                                   "drawn from states.csv).", derived="output.logs")] | None = None
     logs: Annotated[bool, key("", "Write the logs and tracks (states.csv, io.log, uart0-rx.bin, uart0-tx.bin, "
                               "gps.nmea, track.gpx, track.kml, report.html); false: summary.json and "
                               "epochs.csv only, for runs nobody keeps (hil sweep --keep none). The flight "
@@ -1190,7 +1191,7 @@ def _resolve(cfg: BenchConfig) -> BenchConfig:
             if k.x("derived") and getattr(sec, k.name) is None:
                 src_section, src_key = k.x("derived").split(".")
                 value = getattr(getattr(cfg, src_section), src_key)
-                changes[k.name] = float(value) if isinstance(value, int) else value
+                changes[k.name] = float(value) if isinstance(value, int) and not isinstance(value, bool) else value
             if k.base == "windows":
                 changes[k.name] = tuple(
                     msgspec.structs.replace(w, end_s=cfg.scenario.duration_s)

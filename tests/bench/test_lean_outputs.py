@@ -40,3 +40,11 @@ def test_reports_false_skips_the_end_reports_of_a_run_not_kept(default_run, tmp_
     assert {"states.csv", "io.log", "track.gpx", "epochs.csv"} <= names   # the logs are there
     assert read_summary(got.run_dir)["complete"] is True
     assert (got.run_dir / "io.log").read_bytes() == (default_run.run_dir / "io.log").read_bytes()
+
+
+def test_logs_off_alone_turns_the_plots_off_too():
+    # The plots are drawn from states.csv: without the logs they follow them off, unless
+    # asked for (refused, above).
+    cfg = loads_config("[output]\nlogs = false\n", "lean.toml", [])
+    assert cfg.output.logs is False and cfg.output.plots is False
+    assert loads_config("", "full.toml", []).output.plots is True
