@@ -54,6 +54,17 @@ def _adc_code(token: str, k: int) -> int | None:
     return value if value <= 0xFFFF else None
 
 
+#: Longest token a message quotes whole (a 5 MB token is cut, with its length said).
+_SHOWN_CHARS = 40
+
+
+def _shown(token: str) -> str:
+    """A token as a message quotes it: whole, or its start and its length."""
+    if len(token) <= _SHOWN_CHARS:
+        return repr(token)
+    return f"{token[:_SHOWN_CHARS]!r}... ({len(token)} characters)"
+
+
 def parse_events(lines: Iterable[str], source: str = "EVENTS") -> list[Event]:
     """Parse an event script.
 
@@ -69,14 +80,14 @@ def parse_events(lines: Iterable[str], source: str = "EVENTS") -> list[Event]:
             continue
         kind, args = tokens[0].upper(), tokens[1:]
         if kind not in KEYWORDS:
-            raise EventScriptError(source, number, f"unknown event {tokens[0]!r}; expected one of "
+            raise EventScriptError(source, number, f"unknown event {_shown(tokens[0])}; expected one of "
                                                    f"{', '.join(KEYWORDS)}")
         if kind == "RX":
             if not args:
                 raise EventScriptError(source, number, "RX without bytes; expected RX hh [hh ...]")
             for token in args:
                 if not _HEX_BYTE.fullmatch(token):
-                    raise EventScriptError(source, number, f"RX byte {token!r} is not a byte; "
+                    raise EventScriptError(source, number, f"RX byte {_shown(token)} is not a byte; "
                                                            "expected one or two hex digits (00..ff)")
             events.append(Event(kind, (bytes(int(t, 16) for t in args),), number))
         elif kind == "ADC":
@@ -87,13 +98,13 @@ def parse_events(lines: Iterable[str], source: str = "EVENTS") -> list[Event]:
             for k, token in enumerate(args):
                 code = _adc_code(token, k)
                 if code is None:
-                    raise EventScriptError(source, number, f"ADC12MEM{k} value {token!r}; expected "
+                    raise EventScriptError(source, number, f"ADC12MEM{k} value {_shown(token)}; expected "
                                                            "0..65535, decimal or 0x-hex")
                 codes.append(code)
             events.append(Event(kind, tuple(codes), number))
         else:
             if args:
-                raise EventScriptError(source, number, f"{kind} takes no arguments, got {' '.join(args)!r}")
+                raise EventScriptError(source, number, f"{kind} takes no arguments, got {_shown(' '.join(args))}")
             events.append(Event(kind, (), number))
     return events
 

@@ -100,3 +100,11 @@ def test_serve_unavailable_message(monkeypatch, capsys):
     monkeypatch.setitem(sys.modules, "firmware_model.serve", None)   # import fails
     code, _, err = run_cli(["serve"], capsys=capsys)
     assert code == 2 and "serve is not available" in err
+
+
+def test_a_huge_bad_token_is_quoted_by_its_start_and_length():
+    token = "Z" * 5_000_000
+    with pytest.raises(EventScriptError) as err:
+        parse_events([f"RX {token}"], "big.events")
+    text = str(err.value)
+    assert len(text) < 300 and "(5000000 characters)" in text and "big.events" in text
