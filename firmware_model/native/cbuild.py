@@ -280,12 +280,25 @@ def _compile_flags(options: BuildOptions) -> list[str]:
     return flags + list(options.cflags)
 
 
+def _generated_headers(cache: Path) -> Path:
+    """The headers written from shim.py, in a directory named by their content: its path
+    is in the preprocessed text's line markers, and so in the build's key."""
+    device, regs = shim.device_header(), shim.runtime_header()
+    gen = cache / f"gen-{hashlib.sha256((device + regs).encode()).hexdigest()[:24]}"
+    if not (gen / "msp430x14x.h").is_file() or not (gen / "hil_regs.h").is_file():
+        tmp = Path(tempfile.mkdtemp(prefix="gen-", dir=cache))
+        (tmp / "msp430x14x.h").write_text(device)
+        (tmp / "hil_regs.h").write_text(regs)
+        try:
+            os.replace(tmp, gen)
+        except OSError:             # another build wrote it meanwhile
+            shutil.rmtree(tmp, ignore_errors=True)
+    return gen
+
+
 def _build_in(work: Path, cache: Path, cc: str, version: str, options: BuildOptions,
               sources: list[Path]) -> NativeBuild:
-    gen = work / "gen"
-    gen.mkdir()
-    (gen / "msp430x14x.h").write_text(shim.device_header())
-    (gen / "hil_regs.h").write_text(shim.runtime_header())
+    gen = _generated_headers(cache)
     flags = _compile_flags(options)
     digest = hashlib.sha256(json.dumps([BUILD_FORMAT, version, flags, _runtime_digest()]).encode())
     units, isrs = [], []

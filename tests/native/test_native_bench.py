@@ -92,7 +92,8 @@ def test_sanitizer_and_coverage_leave_the_bytes_as_they_are(checked_run, tmp_pat
     again = tmp_path / "again"
     native_run(again, RECORD, env=cache_env)
     assert (again / "uart0-tx.bin").read_bytes() == (plain / "uart0-tx.bin").read_bytes()
-    assert (again / "io.log").read_text().splitlines()[1:] == (plain / "io.log").read_text().splitlines()[1:]
+    # The same build (the cache's, by the hash of its preprocessed sources): the same hello too.
+    assert (again / "io.log").read_bytes() == (plain / "io.log").read_bytes()
 
 
 def test_a_crashing_firmware_is_a_board_failure_naming_signal_and_function(tmp_path, cache_env):
@@ -237,3 +238,10 @@ def test_bad_input_to_the_native_commands_is_one_clear_line_and_exit_2(args, wor
     proc = subprocess.run([sys.executable, "-m", "firmware_model", "native", *args], capture_output=True, text=True,
                           env={**os.environ, **cache_env}, timeout=300)
     assert proc.returncode == 2 and words in proc.stderr and "Traceback" not in proc.stderr, proc.stderr
+
+
+def test_a_build_is_found_again_by_another_process(cache_env):
+    cmd = [sys.executable, "-m", "firmware_model", "native", "build", str(FIRMWARES / "uart_echo.c"), "--json"]
+    first, second = (json.loads(subprocess.run(cmd, capture_output=True, text=True, check=True, timeout=300,
+                                               env={**os.environ, **cache_env}).stdout) for _ in range(2))
+    assert first["directory"] == second["directory"] and first["name"] == second["name"]
