@@ -445,6 +445,23 @@ class BoardServer:
         return False
 
     # -- the loops ---------------------------------------------------------------
+    def start(self) -> None:
+        """Say hello, as :meth:`serve` does first; for a server driven by :meth:`feed`."""
+        self.hello()
+        self.flush()
+
+    def feed(self, data: bytes) -> bool:
+        """Act on io bytes as they came in one read, and send what they gave; False when
+        the board should stop (``Q``, or uart0 closed while a barrier waited).
+
+        The lock-step serve loop calls this for each read; a host that runs the board in
+        its own process calls it for each of its io writes (the same bytes in, the same
+        bytes out).
+        """
+        go = self.handle_lines(self._lines(data))
+        self.flush()
+        return go
+
     def serve(self) -> int:
         """Loop until a link closes, ``Q`` arrives or a signal stops us; return 0."""
         self.hello()
@@ -465,15 +482,11 @@ class BoardServer:
                 self.flush()
         io = self.io
         while True:
-            self.flush()          # all that was read is done: what it gave goes out
             data = io.read()      # (a blocking read on a real descriptor)
             if data == b"":
                 self.wait([io], None)
                 continue
-            if data is None:
-                return 0
-            if not self.handle_lines(self._lines(data)):
-                self.flush()
+            if data is None or not self.feed(data):
                 return 0
 
     def now_ticks(self) -> int:
@@ -545,7 +558,9 @@ def add_arguments(parser) -> None:
                              "here when the board stops")
 
 
-def _build_from_json(text: str):
+def build_from_json(text: str):
+    """The firmware build a ``--build-json`` object describes (SystemExit with a one-line
+    message for a bad one)."""
     import dataclasses
     import json
 
@@ -582,7 +597,7 @@ def run(args) -> int:
     """Entry point of ``firmware-model serve``; returns the exit status."""
     from firmware_model.board import Board
 
-    build = _build_from_json(args.build_json)
+    build = build_from_json(args.build_json)
     native = None
     if args.native:
         from firmware_model.native.board import NativeBoard

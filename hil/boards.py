@@ -111,8 +111,10 @@ class BoardHandle:
     """
 
     lockstep = False
-    #: Process id of an emulated board (None for a real one).
+    #: Process id of an emulated board (None for a real one, or one in the host's process).
     pid: int | None = None
+    #: Where the board's stderr goes (an emulated board's), or None.
+    stderr_path: Path | None = None
 
     def __init__(self, uart0: Link, io: Link | None, timeout_s: float = 10.0, io_log=None):
         self.uart0, self.io = uart0, io
@@ -268,7 +270,11 @@ class BoardHandle:
         return None
 
     def stderr_tail(self, n_lines: int = 20) -> str:
-        return ""
+        """The last lines of the board's stderr file ("" when it has none)."""
+        if not self.stderr_path or not Path(self.stderr_path).exists():
+            return ""
+        lines = Path(self.stderr_path).read_text(errors="replace").splitlines()
+        return "\n".join(lines[-n_lines:])
 
 
 def board_command(build_json: str, uart0_path: str, io_path: str, native: dict | None = None) -> tuple[list, dict]:
@@ -406,12 +412,6 @@ class EmulatedBoard(BoardHandle):
         if how is not None:
             raise BoardFailure(f"the board process {how}")
 
-    def stderr_tail(self, n_lines: int = 20) -> str:
-        if not self.stderr_path or not Path(self.stderr_path).exists():
-            return ""
-        lines = Path(self.stderr_path).read_text(errors="replace").splitlines()
-        return "\n".join(lines[-n_lines:])
-
     def close(self, kill: bool = False) -> None:
         """Stop the board process: ``Q`` and a short wait, or at once with ``kill``."""
         if self.proc is not None and self.proc.poll() is None:
@@ -427,6 +427,59 @@ class EmulatedBoard(BoardHandle):
         super().close()
         if not isinstance(self._stderr, int):
             self._stderr.close()
+
+
+class InProcessBoard(BoardHandle):
+    """The emulated (or a native) board in the host's process, on memory links
+    (``board.link = "memory"``, hil/link/inprocess.py), driven lock-step as
+    :class:`EmulatedBoard` is, with the same bytes on both links.
+
+    It has said hello when made. What it answers to a write is there when the write
+    returns, so a barrier not answered by then never will be: that is a failure at
+    once, not after the watchdog.
+
+    Raises
+    ------
+    BoardFailure
+        The board could not be made (a bad build, a native library that does not load).
+    """
+
+    lockstep = True
+
+    def __init__(self, build_json: str = "{}", timeout_s: float = 10.0, io_log=None,
+                 stderr_path: Path | None = None, native: dict | None = None):
+        from hil.link.inprocess import BoardStartError, InProcessServer
+        try:
+            self.server = InProcessServer(build_json, native, stderr_path)
+        except BoardStartError as exc:
+            raise BoardFailure(f"the board did not start: {exc}") from None
+        self.build_json, self.native, self.stderr_path = build_json, native, stderr_path
+        super().__init__(self.server.uart0, self.server.io, timeout_s, io_log)
+        self.wait_hello()
+
+    def become_ready(self, startup_timeout_s: float = STARTUP_TIMEOUT_S) -> None:
+        """Ready since it was made (it said hello then)."""
+
+    def _wait_io(self, timeout_s: float) -> list:
+        lines = self._read_lines(0.0)
+        if not lines:
+            self.check_alive()
+            raise BoardFailure("the board (in this process) had nothing more to say: it did not answer "
+                               "what it was sent")
+        return lines
+
+    def exit_status(self) -> str | None:
+        return self.server.stopped
+
+    def check_alive(self) -> None:
+        how = self.exit_status()
+        if how is not None:
+            raise BoardFailure(f"the board {how}")
+
+    def close(self, kill: bool = False) -> None:
+        """Stop the board (its native figures are written then) and close the links."""
+        self.server.close()
+        super().close()
 
 
 class SerialBoard(BoardHandle):

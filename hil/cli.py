@@ -136,6 +136,9 @@ inline tables, as above; docs/configuration.md lists every key."""
               help="Run directory (default: output.dir/<timestamp>).")
 @click.option("--board", "board_kind", type=click.Choice(["emulated", "serial", "model", "native"]),
               help="Override board.kind.")
+@click.option("--link", type=click.Choice(["pty", "memory"]), default=None,
+              help="Emulated or native board: on ptys as a process of its own (default), or in this "
+                   "process over memory links, same bytes (board.link).")
 @click.option("--firmware", "firmware", multiple=True, metavar="SRC.c",
               help="native: a C file of your firmware (repeatable); sets board.firmware.")
 @click.option("--uart0", help="uart0 port or pyserial URL of a real board.")
@@ -158,7 +161,7 @@ inline tables, as above; docs/configuration.md lists every key."""
               help="Hold an emulated run to N times real time for watching (1 = real time); same bytes.")
 @click.option("--junit-xml", "junit_xml", type=click.Path(dir_okay=False),
               help="Also write the result as JUnit XML: a testcase for the board and one per criterion.")
-def run(config, overrides, out, board_kind, firmware, uart0, io_port, baud, as_json, quiet, progress_mode,
+def run(config, overrides, out, board_kind, link, firmware, uart0, io_port, baud, as_json, quiet, progress_mode,
         mavlink_address, mavlink_sysids, pace, junit_xml):
     """Run the bench described by CONFIG (default bench.toml)."""
     from hil.config import ConfigError, load_config
@@ -173,7 +176,8 @@ def run(config, overrides, out, board_kind, firmware, uart0, io_port, baud, as_j
             _fail(f"--junit-xml {junit_xml}: {parent} is not writable", EXIT_USAGE)
     sets = list(overrides)
     firmware_text = " ".join(shlex.quote(f) for f in firmware) if firmware else None
-    for key, value in (("board.kind", board_kind), ("board.firmware", firmware_text), ("board.uart0", uart0),
+    for key, value in (("board.kind", board_kind), ("board.link", link), ("board.firmware", firmware_text),
+                       ("board.uart0", uart0),
                        ("board.io", io_port), ("board.baud", baud)):
         if value is not None:
             sets.append(f"{key}={json.dumps(value)}")

@@ -365,6 +365,11 @@ class BoardConfig(msgspec.Struct, **_STRUCT):
         "", "emulated: the firmware model as a child process on ptys; serial: a real board on ports; model: "
         "the thesis's chapter 5-6 design in float64, in-process (see [model]); native: your own C firmware "
         "(board.firmware) built for the host against an MSP430F149 shim, on ptys (docs/native-board.md).")] = "emulated"
+    link: Annotated[Literal["pty", "memory"], key(
+        "", "emulated and native: how the board is reached. pty: a process of its own on two ptys; memory: in "
+        "the host's process over in-memory links, the same io protocol and the same bytes, at a fraction of the "
+        "cost (a sweep's default). A native coverage build always runs on ptys (gcov counts per process); "
+        "serial and model boards ignore it.")] = "pty"
     firmware: Annotated[str, key("", "native: the firmware's C files, separated by spaces (shell quoting for a "
                                      "name with spaces), relative to the working directory.")] = ""
     cflags: Annotated[str, key("", "native: further compiler flags (-I DIR, -D NAME=VAL, ...), split as a shell "

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import click
 
-from hil.boards import BoardFailure, EmulatedBoard, SerialBoard
+from hil.boards import BoardFailure, EmulatedBoard, InProcessBoard, SerialBoard
 from hil.compose import firmware_build_json
 from hil.link import LinkError
 from hil.link import io_protocol as iop
@@ -75,17 +75,24 @@ def start_board(cfg, run_dir: Path, io_log, wait: bool = True):
     if b.kind == "model":
         from hil.model.board import ModelBoard
         return ModelBoard(cfg, timeout_s=b.board_timeout_s, io_log=io_log)
+    stderr_path = run_dir / "board-stderr.log"
     if b.kind == "emulated":
+        if b.link == "memory":
+            return InProcessBoard(firmware_build_json(cfg), timeout_s=b.board_timeout_s, io_log=io_log,
+                                  stderr_path=stderr_path)
         return EmulatedBoard(firmware_build_json(cfg), timeout_s=b.board_timeout_s, io_log=io_log,
-                             stderr_path=run_dir / "board-stderr.log", wait=wait)
+                             stderr_path=stderr_path, wait=wait)
     if b.kind == "native":
         from hil.firmware_build import build_firmware
         from hil.report.native import COVERAGE_DIR, NATIVE_STATS
         built = build_firmware(b)       # FirmwareBuildError: a bad input (exit 2)
         native = {"directory": built.directory, "stats": str(run_dir / NATIVE_STATS),
                   "coverage": str(run_dir / COVERAGE_DIR) if b.coverage else None}
+        if b.link == "memory" and not b.coverage:     # gcov counts per process: a coverage build gets its own
+            return InProcessBoard(timeout_s=b.board_timeout_s, io_log=io_log, stderr_path=stderr_path,
+                                  native=native)
         return EmulatedBoard("{}", timeout_s=b.board_timeout_s, io_log=io_log,
-                             stderr_path=run_dir / "board-stderr.log", wait=wait, native=native)
+                             stderr_path=stderr_path, wait=wait, native=native)
     return SerialBoard(b.uart0, b.io or None, baud=b.baud, timeout_s=b.board_timeout_s, io_log=io_log,
                        io_baud=b.io_baud)
 

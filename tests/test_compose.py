@@ -12,7 +12,7 @@ import math
 import pytest
 
 from firmware_model.build import LISTING_BUILD
-from firmware_model.serve import _build_from_json
+from firmware_model.serve import build_from_json
 from hil import compose, config
 from hil.config import default_config, loads_config
 from hil.pilot.pilots import StickEntry
@@ -59,7 +59,7 @@ FIRMWARE = {
 
 
 def test_the_default_firmware_section_builds_the_listing():
-    assert _build_from_json(compose.firmware_build_json(default_config())) == LISTING_BUILD
+    assert build_from_json(compose.firmware_build_json(default_config())) == LISTING_BUILD
 
 
 def test_every_firmware_key_is_in_the_table():
@@ -69,7 +69,7 @@ def test_every_firmware_key_is_in_the_table():
 @pytest.mark.parametrize("name", sorted(FIRMWARE))
 def test_each_firmware_key_changes_exactly_its_build_constant(name):
     value, constant, expected = FIRMWARE[name]
-    build = _build_from_json(compose.firmware_build_json(with_set("firmware", name, value)))
+    build = build_from_json(compose.firmware_build_json(with_set("firmware", name, value)))
     assert changed(LISTING_BUILD, build) == {constant: expected}
     assert type(getattr(build, constant)) is type(getattr(LISTING_BUILD, constant))
 

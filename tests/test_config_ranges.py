@@ -12,7 +12,7 @@ import pytest
 from click.testing import CliRunner
 
 from firmware_model.build import FirmwareBuild, _INT16
-from firmware_model.serve import _build_from_json
+from firmware_model.serve import build_from_json
 from hil import compose, config
 from hil.cli import main
 from hil.config import ConfigError, loads_config
@@ -158,7 +158,7 @@ def test_integer_build_constants_stay_in_the_boards_int16():
         if k.base is int:
             assert _INT16.start <= k.meta.ge and k.meta.le < _INT16.stop, k.name
             for end in (k.meta.ge, k.meta.le):   # both ends build on the board
-                _build_from_json(compose.firmware_build_json(loads_config("", "t", [f"firmware.{k.name}={end}"])))
+                build_from_json(compose.firmware_build_json(loads_config("", "t", [f"firmware.{k.name}={end}"])))
             assert refused(f"firmware.{k.name}={k.meta.le + 1}")
             if k.meta.le == config.C_INT_MAX:
                 # what the host refuses at load time, the board refuses too

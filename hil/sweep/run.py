@@ -58,7 +58,8 @@ def prepare(sweep_file: str | Path) -> tuple[SweepSpec, list[RunSpec]]:
 def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: str = "failed",
               resume: bool = False, on_record: Callable[[dict, int, int], None] | None = None,
               plots: bool = True, map_figure: str = "cross_track_rms_m", clock=time,
-              run_plots: bool | None = None, map_axes: tuple[str, str] | None = None) -> SweepResult:
+              run_plots: bool | None = None, map_axes: tuple[str, str] | None = None,
+              link: str = "memory") -> SweepResult:
     """Fly the runs not yet in ``out/results.csv`` and write the sweep's outputs.
 
     Parameters
@@ -80,6 +81,10 @@ def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: s
         Draw the plots of each kept failed run (None: as ``plots``).
     map_axes : (str, str) or None
         The two swept keys of pass_map.png (None: chosen, :func:`hil.sweep.plots.map_axes`).
+    link : {"memory", "pty"}
+        ``board.link`` of every run, over the base file's (the sweep file's ``set`` and
+        swept keys still win): an emulated or native board in the worker's own process
+        by default (docs/sweeps.md). sweep.json says which, as ``board_link``.
     """
     from hil.config import load_config
     out = Path(out)
@@ -96,7 +101,8 @@ def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: s
         if results_csv.exists() and not resume:
             raise SweepError(f"{out}: already holds a sweep's results.csv: pass --resume to finish it, "
                              "or choose another --out")
-        crit = criteria_names(load_config(spec.base, spec.fixed))
+        base_cfg = load_config(spec.base, [f"board.link={link}", *spec.fixed])
+        crit = criteria_names(base_cfg)
         header = res.columns(spec.keys, list(crit))
         found = res.resume_rows(results_csv, header, runs) if resume else res.Resumed([])
         if found.rewrite:
@@ -114,7 +120,8 @@ def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: s
         by_index = {r.index: r for r in runs}
         tasks = [{"index": r.index, "run_id": r.run_id, "base": str(spec.base.resolve()),
                   "overrides": list(r.overrides), "run_dir": str((out / "runs" / f"{r.index:05d}-{r.run_id}").resolve()),
-                  "keep": keep, "plot_failed": plots if run_plots is None else run_plots} for r in todo]
+                  "keep": keep, "plot_failed": plots if run_plots is None else run_plots, "link": link}
+                 for r in todo]
         t0 = clock.monotonic()
         interrupted = False
         try:
@@ -141,6 +148,7 @@ def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: s
                 left.unlink(missing_ok=True)
         rows.sort(key=lambda r: int(r["index"]))
         summary = res.sweep_summary(spec, runs, rows, crit, executor.name, clock.monotonic() - t0, interrupted)
+        summary["board_link"] = base_cfg.board.link
         if resume:
             summary["resumed"] = {"kept": len(found.rows), "flown_again": found.again, "torn_line_dropped": found.torn}
         res.write_json(out / "sweep.json", summary)

@@ -37,7 +37,7 @@ class SpareBoards:
 
     def __call__(self, cfg, run_dir: Path, io_log):
         from hil.runner import start_board
-        if cfg.board.kind != "emulated":
+        if cfg.board.kind != "emulated" or cfg.board.link == "memory":   # nothing to keep in-process
             return start_board(cfg, run_dir, io_log)
         build = firmware_build_json(cfg)
         board, self._spare = self._spare, None

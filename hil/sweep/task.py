@@ -50,7 +50,8 @@ def run_task(task: dict, warm: bool = True, deliver: Callable[[dict], None] | No
     ----------
     task : dict
         ``index``, ``run_id``, ``base`` (bench file), ``overrides`` (``--set`` strings),
-        ``run_dir`` and ``keep`` (``failed``, ``all`` or ``none``).
+        ``run_dir``, ``keep`` (``failed``, ``all`` or ``none``) and ``link`` (``board.link``
+        before the overrides; absent: the base file's).
     warm : bool
         Load the compiled kernel first (once per process; bit-identical to the Python
         one). False: a run flown while the pool's parent loads it (see local_pool).
@@ -96,7 +97,8 @@ def run_task(task: dict, warm: bool = True, deliver: Callable[[dict], None] | No
         with contextlib.redirect_stderr(printed):
             # A run nobody keeps writes what its record needs (summary.json, epochs.csv).
             lean = ["output.logs=false"] if keep == "none" else []
-            cfg = load_config(task["base"], [*task["overrides"], "output.plots=false", *lean])
+            link = [f"board.link={task['link']}"] if task.get("link") else []
+            cfg = load_config(task["base"], [*link, *task["overrides"], "output.plots=false", *lean])
             # A passed run of --keep failed is deleted: no track.kml or report.html for it.
             reports = None if keep == "all" else (lambda s: not s.get("passed"))
             result = run_bench(cfg, run_dir, progress="none", boards=_SPARES, reports=reports)

@@ -285,3 +285,16 @@ def test_a_spare_whose_scratch_file_is_gone_is_replaced(tmp_path):
         spares.close()
     assert first.summary["uart0_tx_sha256"] == second.summary["uart0_tx_sha256"]
     assert (tmp_path / "runs" / "b" / "board-stderr.log").is_file()
+
+
+def test_a_sweep_flies_its_boards_in_memory_by_default_with_the_rows_of_pty(write_sweep, tmp_path):
+    # The rows are compared whole but for wall time: the same flights, the same bytes.
+    spec, runs = prepare(write_sweep(GRID_2X2))
+    memory = run_sweep(spec, runs, tmp_path / "memory", LocalPool(2), plots=False)
+    pty = run_sweep(spec, runs, tmp_path / "pty", LocalPool(2), plots=False, link="pty")
+    assert memory.summary["board_link"] == "memory" and pty.summary["board_link"] == "pty"
+    assert json.loads((tmp_path / "memory" / "sweep.json").read_text())["board_link"] == "memory"
+    drop = ("wall_s", "wall_seconds", "real_time_factor", "startup_seconds")
+    got = [{k: v for k, v in r.items() if k not in drop} for r in rows(tmp_path / "memory")]
+    want = [{k: v for k, v in r.items() if k not in drop} for r in rows(tmp_path / "pty")]
+    assert sorted(got, key=lambda r: r["index"]) == sorted(want, key=lambda r: r["index"])
