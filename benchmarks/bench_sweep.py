@@ -1,17 +1,31 @@
-"""A sweep against the same runs as separate ``hil run`` commands (run on demand).
+"""What a Monte Carlo run costs, in this checkout and others side by side (run on demand).
 
-Sixteen runs of the default bench (a 4 x 4 grid over roll-pair Vmax and east wind) flown
-by ``hil sweep --workers 2`` and by sixteen sequential ``hil run`` commands, both whole
-commands timed from outside. Also the per-run overhead of the sweep over the loop's
-own time: per run, the worker's wall time for the task minus the loop's ``wall_seconds``
-(summary.json), over the loop's. Targets: ratio >= 4x on 2 cores; overhead <= 25 %.
+Figures, each best and median of ``--repeat``:
 
-    .venv/bin/python benchmarks/bench_sweep.py [--repeat N] [--duration S]
+* CPU-s per run in a warm sweep worker (host and board process together): the default
+  130 s flight through :func:`hil.sweep.task.run_task` as a worker flies it (``--keep
+  none``), after one run to warm it, with the emulated board on ptys and in memory, and
+  the native board (tests/native/firmwares/record.c) on ptys and in memory;
+* a 64-run local sweep on ``--workers`` workers and the same on a two-worker Dask
+  LocalCluster (``--keep none --no-plots``), whole commands timed from outside, and the
+  per-run overhead of the local sweep: its wall time x workers / runs over one warm
+  run's wall time;
+* ``--keep failed`` with plots against ``--keep none --no-plots`` (a 16-run sweep in which
+  every run fails a criterion, so that every run is kept and plotted if asked);
+* one ``hil run bench.toml`` with plots off (``--link memory`` where the checkout has it).
+
+A checkout without ``board.link`` (``--compare TREE`` of an older main) flies its pty
+board where this one flies memory, which is what "against main" means here.
+
+    .venv/bin/python benchmarks/bench_sweep.py [--repeat N] [--compare ../main] [--only FIGURE]
 """
 from __future__ import annotations
 
 import argparse
-import csv
+import json
+import os
+import resource
+import shutil
 import statistics
 import subprocess
 import sys
@@ -20,67 +34,188 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-HIL = [str(Path(sys.executable).with_name("hil"))]
+FIRMWARES = REPO / "tests" / "native" / "firmwares"
+NATIVE = ['board.kind="native"', f'board.firmware="{FIRMWARES / "record.c"} {FIRMWARES / "record_fields.c"}"',
+          f'board.cflags="-I {FIRMWARES}"']
 
 SWEEP = """base = "{base}"
 [sweep]
 name = "bench"
 mode = "grid"
 seed = 1
-set = ["scenario.duration_s={duration}", "output.plots=false"]
+set = {sets}
 [[sweep.param]]
 key = "ir.roll_vmax_v"
-values = [2.85, 2.9, 2.95, 3.0]
+values = {vmax}
 [[sweep.param]]
 key = "wind.east_mps"
-values = [0.0, 1.0, 2.0, 3.0]
+values = {wind}
+"""
+
+#: One warm worker, in a process of the checkout's own: prints per-run CPU and wall (s).
+WORKER = r"""
+import json, os, resource, sys, time
+from pathlib import Path
+import hil.sweep.task as task_mod
+args = json.loads(sys.argv[1])
+
+def board_cpu_s():
+    spares = task_mod._SPARES
+    board = getattr(spares, "_spare", None) if spares is not None else None
+    if board is None or board.pid is None:
+        return {}
+    try:
+        return {board.pid: int(Path(f"/proc/{board.pid}/schedstat").read_text().split()[0]) / 1e9}
+    except OSError:
+        return {}
+
+def children_s():
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+out = []
+live = {}
+for i in range(args["runs"] + 1):
+    task = {"index": i, "run_id": f"r{i}", "base": args["base"], "overrides": args["overrides"],
+            "run_dir": os.path.join(args["tmp"], "runs", f"r{i}"), "keep": "none"}
+    if args["link"]:
+        task["link"] = args["link"]
+    c0, k0, w0 = time.process_time(), children_s(), time.perf_counter()
+    record = task_mod.run_task(task)
+    wall = time.perf_counter() - w0
+    assert record["exit_code"] in (0, 1), record["error"]
+    now = board_cpu_s()
+    spare = sum(v - live.get(pid, 0.0) for pid, v in now.items())
+    live = now
+    if i:       # the first run warms the worker (and starts its board)
+        out.append([time.process_time() - c0 + children_s() - k0 + spare, wall])
+print(json.dumps(out))
 """
 
 
-def timed(cmd: list[str]) -> float:
-    t0 = time.perf_counter()
-    subprocess.run(cmd, check=False, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    return time.perf_counter() - t0
+class Tree:
+    """A checkout with its own .venv."""
+
+    def __init__(self, path: Path):
+        self.path = path.resolve()
+        self.python = self.path / ".venv" / "bin" / "python"
+        self.hil = self.path / ".venv" / "bin" / "hil"
+        self.name = self.path.name
+        # Whether it has board.link (an older main does not).
+        self.has_link = "Literal[\"pty\", \"memory\"]" in (self.path / "hil" / "config.py").read_text()
+
+    def link(self, link: str) -> str | None:
+        return link if self.has_link else None
+
+    def warm_worker(self, runs: int, overrides: list, link: str | None) -> list:
+        with tempfile.TemporaryDirectory() as tmp:
+            args = {"runs": runs, "base": str(self.path / "bench.toml"), "overrides": overrides,
+                    "link": link, "tmp": tmp}
+            env = dict(os.environ, HIL_NATIVE_CACHE=os.path.join(tmp, "native"))
+            proc = subprocess.run([str(self.python), "-c", WORKER, json.dumps(args)], cwd=self.path,
+                                  capture_output=True, text=True, env=env)
+            if proc.returncode != 0:
+                raise SystemExit(f"{self.name}: warm worker failed: {proc.stderr.strip()[-500:]}")
+            return json.loads(proc.stdout.splitlines()[-1])
+
+    def timed(self, args: list) -> tuple[float, float]:
+        """Wall and CPU (the command and its children) of a whole command (s)."""
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        t0 = time.perf_counter()
+        proc = subprocess.run([str(self.hil), *args], cwd=self.path, stdout=subprocess.DEVNULL,
+                              stderr=subprocess.PIPE, text=True)
+        wall = time.perf_counter() - t0
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        if proc.returncode not in (0, 1):
+            raise SystemExit(f"{self.name}: hil {' '.join(args[:2])} exited {proc.returncode}: "
+                             f"{proc.stderr.strip()[-500:]}")
+        return wall, (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+
+    def sweep(self, tmp: Path, n_side: int, sets: list, extra: list, link: str = "memory") -> float:
+        sweep_file = tmp / f"{self.name}-sweep.toml"
+        vmax = [round(2.8 + 0.02 * i, 3) for i in range(n_side)]
+        wind = [float(i) for i in range(n_side)]
+        sweep_file.write_text(SWEEP.format(base=(self.path / "bench.toml").as_posix(), sets=json.dumps(sets),
+                                           vmax=vmax, wind=wind))
+        out = tmp / f"{self.name}-out"
+        shutil.rmtree(out, ignore_errors=True)
+        link_args = ["--link", link] if self.has_link else []
+        wall, _ = self.timed(["sweep", str(sweep_file), "--out", str(out), "--progress", "none", *link_args, *extra])
+        shutil.rmtree(out, ignore_errors=True)
+        return wall
 
 
-def main() -> int:
+def bm(values: list, fmt: str = "{:.3f}") -> str:
+    return f"{fmt.format(min(values))} / {fmt.format(statistics.median(values))}"
+
+
+def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--duration", type=float, default=130.0)
+    ap.add_argument("--repeat", type=int, default=3, help="repeats of each sweep and command (default 3)")
+    ap.add_argument("--worker-runs", type=int, default=8, help="warm runs per worker figure (default 8)")
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--keep", choices=("none", "failed", "all"), default="none",
-                    help="the sweep's --keep (none: runs write only their record; failed, the "
-                         "command's default: every file of every run)")
-    args = ap.parse_args()
-    with tempfile.TemporaryDirectory() as tmp:
-        tmp = Path(tmp)
-        sweep_file = tmp / "sweep.toml"
-        sweep_file.write_text(SWEEP.format(base=(REPO / "bench.toml").as_posix(), duration=args.duration))
-        sys.path.insert(0, str(REPO))
-        from hil.sweep.spec import expand, load_sweep
-        runs = expand(load_sweep(sweep_file))
-        sweep_s, seq_s, overhead = [], [], []
-        for rep in range(args.repeat):
-            out = tmp / f"sweep{rep}"
-            sweep_s.append(timed(HIL + ["sweep", str(sweep_file), "--out", str(out), "--workers",
-                                        str(args.workers), "--keep", args.keep, "--no-plots"]))
-            with open(out / "results.csv", newline="") as fh:
-                for row in csv.DictReader(fh):
-                    loop = float(row["wall_seconds"])
-                    overhead.append((float(row["wall_s"]) - loop) / loop)
-            t = 0.0
-            for run in runs:
-                t += timed(HIL + ["run", str(REPO / "bench.toml"), "--quiet", "--out", str(tmp / f"r{rep}-{run.index}"),
-                                  *[a for o in run.overrides for a in ("--set", o)]])
-            seq_s.append(t)
-        ratio = [s / w for s, w in zip(seq_s, sweep_s)]
-        print(f"{len(runs)} runs of {args.duration:g} s, {args.workers} workers, --keep {args.keep}, "
-              f"{args.repeat} repeats")
-        print(f"  hil sweep          best {min(sweep_s):7.2f} s  median {statistics.median(sweep_s):7.2f} s")
-        print(f"  {len(runs)} x hil run      best {min(seq_s):7.2f} s  median {statistics.median(seq_s):7.2f} s")
-        print(f"  ratio              best {max(ratio):7.2f} x  median {statistics.median(ratio):7.2f} x   (target >= 4)")
-        print(f"  per-run overhead   best {min(overhead):7.1%}    median {statistics.median(overhead):7.1%}"
-              "    (worker task wall over the loop's wall_seconds; target <= 25 %)")
+    ap.add_argument("--compare", type=Path, action="append", default=[], metavar="TREE",
+                    help="another checkout with its own .venv, measured in the same sitting")
+    ap.add_argument("--only", choices=("worker", "sweep", "plots", "run"), action="append",
+                    help="only these figures (default all)")
+    args = ap.parse_args(argv)
+    trees = [Tree(REPO), *(Tree(t) for t in args.compare)]
+    only = set(args.only or ("worker", "sweep", "plots", "run"))
+    rows: list[tuple[str, str, str]] = []
+
+    def put(figure: str, tree: Tree, text: str) -> None:
+        rows.append((figure, tree.name, text))
+        print(f"{figure:<48} {tree.name:<16} {text}", flush=True)
+
+    warm_wall: dict[str, float] = {}
+    if "worker" in only:
+        for label, overrides in (("emulated", []), ("native record.c", NATIVE)):
+            for link in ("pty", "memory"):
+                for tree in trees:
+                    if link == "memory" and not tree.has_link:
+                        continue
+                    got = tree.warm_worker(args.worker_runs, overrides, tree.link(link))
+                    cpu = [c for c, _ in got]
+                    put(f"warm worker CPU-s/run, {label}, {link}", tree, bm(cpu))
+                    if label == "emulated":
+                        warm_wall[f"{tree.name}-{link}"] = statistics.median(w for _, w in got)
+    with tempfile.TemporaryDirectory() as tmp_name:
+        tmp = Path(tmp_name)
+        if "sweep" in only:
+            for tree in trees:
+                base_sets = ["output.plots=false"]
+                local = [tree.sweep(tmp, 8, base_sets, ["--workers", str(args.workers), "--keep", "none",
+                                                        "--no-plots"]) for _ in range(args.repeat)]
+                put(f"64-run local sweep, {args.workers} workers (s)", tree, bm(local, "{:.2f}"))
+                dask = [tree.sweep(tmp, 8, base_sets, ["--scheduler", "local-dask", "--workers", "2", "--keep",
+                                                       "none", "--no-plots"]) for _ in range(args.repeat)]
+                put("64-run Dask LocalCluster sweep, 2 workers (s)", tree, bm(dask, "{:.2f}"))
+                put("Dask / local (median)", tree, f"{statistics.median(dask) / statistics.median(local):.2f}x")
+                single = warm_wall.get(f"{tree.name}-{'memory' if tree.has_link else 'pty'}")
+                if single:
+                    overhead = statistics.median(local) * args.workers / 64 / single - 1
+                    put("per-run overhead of the local sweep (median)", tree, f"{overhead:.1%}")
+        if "plots" in only:
+            for tree in trees:
+                # A criterion every run fails (at least 99 waypoint switches): every run kept.
+                sets = ["output.plots=false", "criteria.min_waypoint_switches=99"]
+                lean = [tree.sweep(tmp, 4, sets, ["--workers", str(args.workers), "--keep", "none", "--no-plots"])
+                        for _ in range(args.repeat)]
+                full = [tree.sweep(tmp, 4, sets, ["--workers", str(args.workers), "--keep", "failed"])
+                        for _ in range(args.repeat)]
+                put("16 failing runs, --keep none --no-plots (s)", tree, bm(lean, "{:.2f}"))
+                put("16 failing runs, --keep failed, plots (s)", tree, bm(full, "{:.2f}"))
+                put("--keep failed with plots / --keep none (median)", tree,
+                    f"{statistics.median(full) / statistics.median(lean):.2f}x")
+        if "run" in only:
+            for tree in trees:
+                link_args = ["--link", "memory"] if tree.has_link else []
+                got = [tree.timed(["run", "bench.toml", "--quiet", "--out", str(tmp / f"{tree.name}-run"),
+                                   "--set", "output.plots=false", *link_args]) for _ in range(args.repeat)]
+                how = "--link memory" if tree.has_link else "pty"
+                put(f"hil run bench.toml, plots off, {how}: wall (s)", tree, bm([w for w, _ in got]))
+                put(f"hil run bench.toml, plots off, {how}: CPU (s)", tree, bm([c for _, c in got]))
+    print("\nbest / median of", args.repeat, "(sweeps, commands) and", args.worker_runs, "(warm worker runs)")
     return 0
 
 

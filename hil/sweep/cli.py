@@ -67,14 +67,15 @@ def _on_sigterm(signum, frame):
 @click.option("--map-axes", metavar="KEY,KEY", default=None,
               help="The two swept keys of the pass/fail map (default: a grid's first two; random draws: "
               "the two that tell most of passing or failing).")
-@click.option("--no-plots", is_flag=True, help="No PNGs: neither the sweep's plots nor those of kept failed "
-              "runs (hil plot RUN_DIR draws a kept run's later).")
+@click.option("--no-plots", is_flag=True, help="No PNGs: not even the sweep's own plots.")
+@click.option("--run-plots", is_flag=True, help="Also draw each kept failed run's plots, in its worker after the "
+              "run (default: none; hil plot RUN_DIR draws a kept run's later).")
 @click.option("--link", type=click.Choice(["memory", "pty"]), default="memory", show_default=True,
               help="board.link of every run: an emulated or native board in the worker's process (memory, "
               "the same bytes) or a board process on ptys (pty).")
 @click.option("--json", "as_json", is_flag=True, help="Print sweep.json on stdout.")
 def sweep(sweep_file, workers, scheduler, out, resume, keep, progress_mode, map_figure, map_axes, no_plots,
-          link, as_json):
+          run_plots, link, as_json):
     """Fly every run of SWEEP_FILE (docs/sweeps.md) and tabulate the results.
 
     Writes results.csv, sweep.json, tracks.jsonl and the plots into --out. Exit status:
@@ -132,7 +133,8 @@ def sweep(sweep_file, workers, scheduler, out, resume, keep, progress_mode, map_
             click.echo(f"run {done}/{total} #{record['index']} {record_line(record)}", err=True)
     try:
         result = run_sweep(spec, runs, out, executor, keep=keep, resume=resume, on_record=on_record,
-                           plots=not no_plots, map_figure=map_figure, map_axes=axes, link=link)
+                           plots=not no_plots, run_plots=run_plots and not no_plots, map_figure=map_figure,
+                           map_axes=axes, link=link)
     except SweepError as exc:
         executor.close()
         _fail(str(exc))

@@ -59,7 +59,7 @@ def prepare(sweep_file: str | Path) -> tuple[SweepSpec, list[RunSpec]]:
 def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: str = "failed",
               resume: bool = False, on_record: Callable[[dict, int, int], None] | None = None,
               plots: bool = True, map_figure: str = "cross_track_rms_m", clock=time,
-              run_plots: bool | None = None, map_axes: tuple[str, str] | None = None,
+              run_plots: bool = False, map_axes: tuple[str, str] | None = None,
               link: str = "memory") -> SweepResult:
     """Fly the runs not yet in ``out/results.csv`` and write the sweep's outputs.
 
@@ -78,8 +78,9 @@ def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: s
         Progress: called after each run lands.
     plots : bool
         Draw the sweep's plots.
-    run_plots : bool or None
-        Draw the plots of each kept failed run (None: as ``plots``).
+    run_plots : bool
+        Draw the plots of each kept failed run, in its worker after the run (off by
+        default: they would cost as much as the runs; ``hil plot`` draws them later).
     map_axes : (str, str) or None
         The two swept keys of pass_map.png (None: chosen, :func:`hil.sweep.plots.map_axes`).
     link : {"memory", "pty"}
@@ -121,7 +122,7 @@ def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: s
         by_index = {r.index: r for r in runs}
         tasks = [{"index": r.index, "run_id": r.run_id, "base": str(spec.base.resolve()),
                   "overrides": list(r.overrides), "run_dir": str((out / "runs" / f"{r.index:05d}-{r.run_id}").resolve()),
-                  "keep": keep, "plot_failed": plots if run_plots is None else run_plots, "link": link}
+                  "keep": keep, "plot_failed": run_plots, "link": link}
                  for r in todo]
         t0 = clock.monotonic()
         interrupted = False

@@ -298,3 +298,18 @@ def test_a_sweep_flies_its_boards_in_memory_by_default_with_the_rows_of_pty(writ
     got = [{k: v for k, v in r.items() if k not in drop} for r in rows(tmp_path / "memory")]
     want = [{k: v for k, v in r.items() if k not in drop} for r in rows(tmp_path / "pty")]
     assert sorted(got, key=lambda r: r["index"]) == sorted(want, key=lambda r: r["index"])
+
+
+def test_a_sweep_draws_its_own_plots_and_no_run_plots_unless_asked(write_sweep, tmp_path):
+    spec, runs = prepare(write_sweep("""
+        [sweep]
+        mode = "list"
+        set = ["output.plots=false"]
+        [[sweep.param]]
+        key = "scenario.duration_s"
+        values = [12.0, 10.0]
+    """))
+    result = run_sweep(spec, runs, tmp_path / "out", LocalPool(2), keep="failed")
+    assert result.exit_code == 1 and len(list((tmp_path / "out" / "runs").iterdir())) == 2   # both kept
+    assert not list((tmp_path / "out" / "runs").rglob("*.png"))
+    assert result.summary["plots"] and all(Path(p).is_file() for p in result.summary["plots"])
