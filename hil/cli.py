@@ -177,8 +177,7 @@ def run(config, overrides, out, board_kind, link, firmware, uart0, io_port, baud
     sets = list(overrides)
     firmware_text = " ".join(shlex.quote(f) for f in firmware) if firmware else None
     for key, value in (("board.kind", board_kind), ("board.link", link), ("board.firmware", firmware_text),
-                       ("board.uart0", uart0),
-                       ("board.io", io_port), ("board.baud", baud)):
+                       ("board.uart0", uart0), ("board.io", io_port), ("board.baud", baud)):
         if value is not None:
             sets.append(f"{key}={json.dumps(value)}")
     try:

@@ -98,7 +98,7 @@ class InProcessServer:
             board.power_on()
         except SystemExit as exc:       # build_from_json's one-line refusal
             raise BoardStartError(str(exc)) from None
-        except (OSError, ValueError) as exc:
+        except Exception as exc:   # the board package's own errors (a native build's) included
             raise BoardStartError(f"{type(exc).__name__}: {exc}") from None
         self.uart0, board_uart0 = MemoryLink.pair("uart0")
         self.io, self._board_io = MemoryLink.pair("io")

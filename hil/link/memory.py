@@ -1,4 +1,5 @@
-"""An in-process link pair, for tests that wire host and board in one process."""
+"""An in-process link pair: host and board in one process (``board.link = "memory"``,
+hil/link/inprocess.py, and tests)."""
 from __future__ import annotations
 
 import collections
