@@ -1,7 +1,8 @@
 """The default executor: warm worker processes on this machine, one task at a time each.
 
-Each worker imports the bench once and flies many runs on one board process, renewed
-between runs (hil/sweep/spare.py). The pool's parent loads the compiled kernel once and
+Each worker imports the bench once and flies many runs, their boards in its own process
+(``board.link = "memory"``) or, on ptys, on one board process renewed between runs
+(hil/sweep/spare.py). The pool's parent loads the compiled kernel once and
 forks warm workers from it (see :meth:`LocalPool.run`). The pool is written here rather
 than taken from ``concurrent.futures`` because a dead worker must cost only its own run
 (retried once), not break the pool.

@@ -80,7 +80,7 @@ def run_task(task: dict, warm: bool = True, deliver: Callable[[dict], None] | No
     runs_dir = Path(task["run_dir"]).parent
     if _SPARES is None or _SPARES.scratch_dir != runs_dir:
         # A worker of a long-lived cluster may fly several sweeps: its board is per sweep.
-        # Its runs share board processes, renewed between runs (hil/sweep/spare.py).
+        # Its runs on ptys share board processes, renewed between runs (hil/sweep/spare.py).
         if _SPARES is not None:
             _SPARES.close()
         _SPARES = SpareBoards(runs_dir)
