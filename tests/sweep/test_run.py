@@ -285,3 +285,31 @@ def test_a_spare_whose_scratch_file_is_gone_is_replaced(tmp_path):
         spares.close()
     assert first.summary["uart0_tx_sha256"] == second.summary["uart0_tx_sha256"]
     assert (tmp_path / "runs" / "b" / "board-stderr.log").is_file()
+
+
+def test_a_sweep_flies_its_boards_in_memory_by_default_with_the_rows_of_pty(write_sweep, tmp_path):
+    # The rows are compared whole but for wall time: the same flights, the same bytes.
+    spec, runs = prepare(write_sweep(GRID_2X2))
+    memory = run_sweep(spec, runs, tmp_path / "memory", LocalPool(2), plots=False)
+    pty = run_sweep(spec, runs, tmp_path / "pty", LocalPool(2), plots=False, link="pty")
+    assert memory.summary["board_link"] == "memory" and pty.summary["board_link"] == "pty"
+    assert json.loads((tmp_path / "memory" / "sweep.json").read_text())["board_link"] == "memory"
+    drop = ("wall_s", "wall_seconds", "real_time_factor", "startup_seconds")
+    got = [{k: v for k, v in r.items() if k not in drop} for r in rows(tmp_path / "memory")]
+    want = [{k: v for k, v in r.items() if k not in drop} for r in rows(tmp_path / "pty")]
+    assert sorted(got, key=lambda r: r["index"]) == sorted(want, key=lambda r: r["index"])
+
+
+def test_a_sweep_draws_its_own_plots_and_no_run_plots_unless_asked(write_sweep, tmp_path):
+    spec, runs = prepare(write_sweep("""
+        [sweep]
+        mode = "list"
+        set = ["output.plots=false"]
+        [[sweep.param]]
+        key = "scenario.duration_s"
+        values = [12.0, 10.0]
+    """))
+    result = run_sweep(spec, runs, tmp_path / "out", LocalPool(2), keep="failed")
+    assert result.exit_code == 1 and len(list((tmp_path / "out" / "runs").iterdir())) == 2   # both kept
+    assert not list((tmp_path / "out" / "runs").rglob("*.png"))
+    assert result.summary["plots"] and all(Path(p).is_file() for p in result.summary["plots"])
