@@ -459,6 +459,11 @@ class BoardServer:
         bytes out).
         """
         go = self.handle_lines(self._lines(data))
+        # Lines that came while a barrier waited for its uart0 bytes (_quit_waiting) are
+        # acted on now, not at the host's next write: the host may be waiting for their
+        # answers, and write nothing until it has them.
+        while go and b"\n" in self._io_partial:
+            go = self.handle_lines(self._lines(b""))
         self.flush()
         return go
 

@@ -521,3 +521,24 @@ def test_realtime_n_is_refused_and_the_board_flies_on():
     assert [line for line in io.lines() if line.startswith("X ")] == [
         "X 'N': N needs a lock-step board started by firmware-model serve"]
     assert server.board is board and board.aclk_ticks == int(0.2 * ACLK_HZ)
+
+
+def test_lines_that_come_while_a_barrier_waits_for_uart0_are_answered_without_more_input():
+    """The host sends S for bytes still on their way and, meanwhile, its next lines; the
+    board reads those while it waits for the bytes. It must answer them once the bytes
+    are in, not wait for the host to write again (the host waits for those answers)."""
+    board = Board()
+    board.power_on()
+    uart0, io = FakeLink(), FakeLink(b"S 3\n")
+
+    def wait(links, timeout_s):
+        if io in links and not uart0.chunks and not io.chunks and b"T 5" not in bytes(io.written):
+            io.chunks.append(b"T 5\nS 3\n")    # the host's next lines, before the bytes
+            uart0.chunks.append(b"abc")
+            return [io]
+        return [link for link in links if link.chunks]
+
+    server = BoardServer(board, uart0, io, wait=wait)
+    server.feed(io.read())
+    acks = [line for line in io.lines() if line.startswith("S ")]
+    assert acks == ["S 3 0", "S 3 5"], io.lines()
