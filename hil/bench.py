@@ -279,10 +279,11 @@ class Bench:
     # -- 3. the logs ------------------------------------------------------------------------------
     def _flush_logs(self) -> None:
         """The logs of the epoch so far, while the board works (hil/loop/recorder.py)."""
-        self.recorder.flush_logs(self._interim)
+        self.recorder.flush_logs(self.interim_summary)
 
-    def _interim(self) -> dict:
-        return self.summary(complete=False)
+    def interim_summary(self) -> dict:
+        """summary.json while the run flies: a run killed now leaves it, so it says so."""
+        return {**self.summary(complete=False), "error": INTERIM_ERROR}
 
     # -- 4. the airframe ---------------------------------------------------------------------------
     def _fly(self, k: int, end: int, stops: list[int]) -> tuple[int, bool]:
@@ -408,7 +409,7 @@ class Bench:
         """The epoch's row; a board silent for too many fixes ends the run."""
         assert self.recorder.epoch is not None     # an epoch has begun
         index = self.recorder.epoch.index
-        self.recorder.end_epoch(self._interim)
+        self.recorder.end_epoch(self.interim_summary)
         silent = self.recorder.downlink.silent_fixes
         if silent >= self.cfg.board.no_telemetry_timeout_epochs:
             raise BoardFailure(f"no telemetry record for {silent} fixes in a row")
@@ -430,6 +431,11 @@ class Bench:
     def summary(self, complete: bool) -> dict:
         """summary.json of the flight so far."""
         return build_summary(self.result(complete), self.cfg.criteria)
+
+
+#: The error of a summary written while the run flies (replaced when the run ends).
+INTERIM_ERROR = ("incomplete: written while the run was still flying; a run that ends replaces this summary, "
+                 "so a run killed (SIGKILL, power loss) leaves it")
 
 
 class TelemetryCommands:

@@ -180,7 +180,7 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
             if on_epoch is not None:
                 on_epoch(bench, done)
         bench.progress = report
-        writer.write_summary(bench.summary(complete=False))
+        writer.write_summary(bench.interim_summary())
         error = None
         try:
             flight = bench.run()

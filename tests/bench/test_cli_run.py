@@ -113,6 +113,9 @@ def test_the_board_never_outlives_a_killed_host(tmp_path):
     proc.wait(timeout=30)
     assert wait_for_exit(board_pid), "the board process was orphaned"
     assert len(read_csv(tmp_path / "epochs.csv")) >= 2
+    # The summary a killed run leaves says that it did not end.
+    summary = read_summary(tmp_path)
+    assert summary["complete"] is False and summary["error"].startswith("incomplete: written while the run")
 
 
 def test_plot_redraws_a_run_directory(tmp_path):
