@@ -106,6 +106,11 @@ def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: s
         base_cfg = load_config(spec.base, [f"board.link={link}", *spec.fixed])
         crit = criteria_names(base_cfg)
         header = res.columns(spec.keys, list(crit))
+        if resume:
+            # A sweep killed while it rewrote these leaves the temporary copy: the file
+            # itself is whole (the rename had not happened), the copy goes.
+            for path in (results_csv, _tracks_path(out)):
+                path.with_name(path.name + ".tmp").unlink(missing_ok=True)
         found = res.resume_rows(results_csv, header, runs) if resume else res.Resumed([])
         if found.rewrite:
             # Before anything is appended: the torn line and the rows of runs to fly again go.

@@ -110,6 +110,19 @@ def test_a_track_without_its_row_is_dropped_on_resume(grid, tmp_path):
     assert sorted(t["index"] for t in tracks) == [0, 1, 2, 3]
 
 
+def test_resume_clears_the_temporary_copies_a_killed_rewrite_left(grid, tmp_path):
+    spec, runs = grid
+    out = tmp_path / "out"
+    run_sweep(spec, runs, out, Scripted(stop_after=2), plots=False)
+    before = (out / "results.csv").read_bytes()
+    for name in ("results.csv.tmp", "tracks.jsonl.tmp"):
+        (out / name).write_bytes(b"half a rewrite")
+    run_sweep(spec, runs, out, Scripted(), resume=True, plots=False)
+    assert not (out / "results.csv.tmp").exists() and not (out / "tracks.jsonl.tmp").exists()
+    header, rows = table(out)
+    assert len(rows) == 4 and (out / "results.csv").read_bytes().startswith(before)
+
+
 def test_a_full_disk_leaves_whole_lines_only(tmp_path, monkeypatch):
     """The write that fails half-way (ENOSPC) is cut back: the file ends after the last
     whole line, and the error names the file."""
