@@ -52,3 +52,27 @@ def test_a_named_output_names_its_file_in_a_write_error(tmp_path):
 def test_a_missing_file_is_not_a_full_disk():
     assert not full_disk(FileNotFoundError(errno.ENOENT, "No such file or directory", "x"))
     assert not full_disk(ValueError("x"))
+
+
+_SMALL_OUTPUTS = r"""
+import json, resource, signal, sys
+from pathlib import Path
+signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+resource.setrlimit(resource.RLIMIT_FSIZE, (1000, 1000))
+from hil.report.properties import write_identity
+from hil.report.writer import write_json_atomic
+run = Path(sys.argv[1])
+big = {"x": "y" * 5000}
+for write in (lambda: write_json_atomic(run / "summary.json", big), lambda: write_identity(run, big)):
+    try:
+        write()
+    except OSError as exc:
+        print(exc.filename)
+"""
+
+
+def test_a_full_disk_names_the_small_outputs_too(tmp_path):
+    proc = subprocess.run([sys.executable, "-c", _SMALL_OUTPUTS, str(tmp_path)], capture_output=True, text=True,
+                          timeout=120, cwd=REPO)
+    names = proc.stdout.split()
+    assert names == [str(tmp_path / "summary.json.tmp"), str(tmp_path / "properties.json.tmp")], proc.stderr

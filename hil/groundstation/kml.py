@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Iterator, Sequence
 
+from hil.outfiles import open_output
 from hil.report.gpx import UtcClock, UtcText, utc_text
 from hil.telemetry import Record, SECONDS_PER_DAY, TelemetryDecoder
 
@@ -106,7 +107,7 @@ def _write_document(path: Path, name: str, tracks: list[tuple[str, str, Iterable
     tmp = path.with_name(path.name + ".tmp")
     ns = f' xmlns="{KML_NS}"' + (f' xmlns:gx="{GX_NS}"' if tracks else "")
     try:
-        with open(tmp, "w", encoding="utf-8", newline="") as out:
+        with open_output(tmp, "w", encoding="utf-8", newline="") as out:   # a full disk names the file
             out.write(f"<?xml version='1.0' encoding='UTF-8'?>\n<kml{ns}><Document>{_element('name', name)}"
                       f"{_element('description', f'written by {CREATOR}')}")
             for style_id, (color, width) in STYLES.items():   # children in the schema's order

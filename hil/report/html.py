@@ -15,6 +15,7 @@ import os
 from html import escape
 from pathlib import Path
 
+from hil.outfiles import open_output
 from hil.report.format import (criteria_texts, fault_texts, figure_rows, headline, number, scoring_text, status,
                                timing_rows)
 from hil.report.properties import change_texts, read_identity, run_properties, run_identity, write_identity
@@ -253,7 +254,8 @@ def write_report(run_dir: Path | str) -> Path:
     run_dir = Path(run_dir)
     path = run_dir / REPORT_HTML
     tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(render_report(run_dir), encoding="utf-8")
+    with open_output(tmp, "w", encoding="utf-8") as fh:     # a full disk names the file
+        fh.write(render_report(run_dir))
     os.replace(tmp, path)
     return path
 

@@ -12,6 +12,7 @@ import json
 import os
 from pathlib import Path
 
+from hil.outfiles import open_output
 from hil.report.format import figure_text, switch_times
 
 PROPERTIES_JSON = "properties.json"
@@ -78,7 +79,8 @@ def run_identity(cfg, scenario_file: str | None = None) -> dict:
 def write_identity(run_dir: Path, identity: dict) -> None:
     path = Path(run_dir) / PROPERTIES_JSON
     tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(identity, indent=2) + "\n")
+    with open_output(tmp, "w") as fh:      # a full disk names the file
+        fh.write(json.dumps(identity, indent=2) + "\n")
     os.replace(tmp, path)
 
 

@@ -94,7 +94,7 @@ def write_json_atomic(path: Path, data) -> None:
     """Write JSON so that a reader never sees a half-written file."""
     tmp = path.with_suffix(path.suffix + ".tmp")
     text = json.dumps(json_safe(data), indent=2, allow_nan=False)
-    with open(tmp, "w") as fh:
+    with open_output(tmp, "w") as fh:      # a full disk names the file
         fh.write(text + "\n")
     os.replace(tmp, path)
 
