@@ -63,7 +63,15 @@ from hil.report.properties import write_identity
 from hil.report.writer import write_json_atomic
 run = Path(sys.argv[1])
 big = {"x": "y" * 5000}
-for write in (lambda: write_json_atomic(run / "summary.json", big), lambda: write_identity(run, big)):
+def png():
+    import matplotlib
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+    from hil.report.plots import _save
+    fig = Figure(figsize=(8, 8))
+    fig.add_subplot().plot(range(1000), [k % 7 for k in range(1000)])
+    _save(fig, run / "plot.png")
+for write in (lambda: write_json_atomic(run / "summary.json", big), lambda: write_identity(run, big), png):
     try:
         write()
     except OSError as exc:
@@ -75,4 +83,5 @@ def test_a_full_disk_names_the_small_outputs_too(tmp_path):
     proc = subprocess.run([sys.executable, "-c", _SMALL_OUTPUTS, str(tmp_path)], capture_output=True, text=True,
                           timeout=120, cwd=REPO)
     names = proc.stdout.split()
-    assert names == [str(tmp_path / "summary.json.tmp"), str(tmp_path / "properties.json.tmp")], proc.stderr
+    assert names == [str(tmp_path / f) for f in ("summary.json.tmp", "properties.json.tmp", "plot.png.tmp")], \
+        proc.stderr
