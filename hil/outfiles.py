@@ -64,3 +64,14 @@ def open_output(path: str | Path, mode: str = "w", **kwargs) -> NamedOutput:
 def full_disk(exc: BaseException) -> bool:
     """Whether ``exc`` says an output did not fit (disk full, quota, file size limit)."""
     return isinstance(exc, OSError) and exc.errno in FULL_ERRNOS
+
+
+def save_figure(fig, path: str | Path, **savefig_kwargs) -> Path:
+    """``fig.savefig`` to ``path`` through a temporary file and a rename (a reader never
+    sees half a PNG), with errors that name the file."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    with open_output(tmp, "wb") as fh:
+        fig.savefig(fh, **savefig_kwargs)
+    os.replace(tmp, path)
+    return path

@@ -457,6 +457,7 @@ def run_experiment(name: str) -> ExperimentResult:
 def write_experiment(result: ExperimentResult, out_dir: Path) -> list[Path]:
     """``<name>.png`` (shaped like the thesis figure) and ``<name>.json`` in ``out_dir``."""
     from hil.model.experiment_plots import figure_for
+    from hil.outfiles import save_figure
     from hil.report.plots import PNG_DPI
     from hil.report.writer import write_json_atomic
     out_dir = Path(out_dir)
@@ -465,6 +466,6 @@ def write_experiment(result: ExperimentResult, out_dir: Path) -> list[Path]:
     json_path = out_dir / f"{stem}.json"
     write_json_atomic(json_path, result.to_json_dict())
     png = out_dir / f"{stem}.png"
-    figure_for(result).savefig(png, dpi=PNG_DPI, format="png")
+    save_figure(figure_for(result), png, dpi=PNG_DPI, format="png")
     return [png, json_path]
 

@@ -337,9 +337,10 @@ def compare_figure(a: Run, b: Run):
 def write_compare(rep: dict, a: Run, b: Run, out_dir: Path) -> list[Path]:
     """``compare.json`` and ``compare.png`` in ``out_dir``."""
     from hil.report.plots import PNG_DPI
+    from hil.outfiles import save_figure
     from hil.report.writer import write_json_atomic
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     write_json_atomic(out_dir / COMPARE_JSON, rep)
-    compare_figure(a, b).savefig(out_dir / COMPARE_PNG, dpi=PNG_DPI, format="png")
+    save_figure(compare_figure(a, b), out_dir / COMPARE_PNG, dpi=PNG_DPI, format="png")
     return [out_dir / COMPARE_JSON, out_dir / COMPARE_PNG]

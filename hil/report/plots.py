@@ -8,14 +8,13 @@ state. Only this module imports matplotlib, and only a run that draws plots impo
 """
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from hil.outfiles import open_output
+from hil.outfiles import save_figure
 from hil.report.rundata import PlotError, RunData, load_run  # noqa: F401 (part of this API)
 
 GROUND_TRACK_PNG = "ground_track.png"
@@ -357,12 +356,7 @@ def fig7_4_figure(run: RunData) -> Figure:
 
 
 def _save(fig: Figure, path: Path) -> Path:
-    # Written aside and renamed, so a reader never sees half a PNG.
-    tmp = path.with_name(path.name + ".tmp")
-    with open_output(tmp, "wb") as fh:     # a full disk names the file
-        fig.savefig(fh, dpi=PNG_DPI, format="png", pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
-    os.replace(tmp, path)
-    return path
+    return save_figure(fig, path, dpi=PNG_DPI, format="png", pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
 
 
 def save_ground_track(run: RunData) -> Path:

@@ -12,6 +12,7 @@ import matplotlib
 matplotlib.use("Agg")
 from matplotlib.figure import Figure  # noqa: E402
 
+from hil.outfiles import save_figure
 from hil.report.format import number  # noqa: E402
 
 PASS_COLOUR, FAIL_COLOUR = "tab:green", "tab:red"
@@ -31,8 +32,7 @@ def _numeric_keys(spec, rows) -> list[str]:
 
 
 def _save(fig: Figure, path: Path) -> Path:
-    fig.savefig(path, dpi=100)
-    return path
+    return save_figure(fig, path, dpi=100, format="png")
 
 
 #: Bins of a swept key's values (equal counts) for :func:`key_scores`.
