@@ -31,10 +31,11 @@ $(VENV)/.compiled: $(SOURCES) | $(BIN)/python
 	$(BIN)/python -m compileall -q hil firmware_model nmea
 	@touch $@
 
-# The airframe's compiled kernel as native code (hil/dynamics/native.py): built in a
-# few seconds when the kernels change, then every run loads it in milliseconds instead of
-# importing numba. Without it runs are as correct, only slower.
-$(VENV)/.kernel: $(SOURCES) $(VENV)/.installed-run
+# The airframe's compiled kernel (hil/dynamics/kernel.c, hil/dynamics/native.py): built
+# by the C compiler in about half a second when the source, the flags or the compiler
+# change, then every run opens it in a millisecond. Without a C compiler runs are as
+# correct, only slower (numba's kernel or the Python one).
+$(VENV)/.kernel: hil/dynamics/kernel.c hil/dynamics/native.py $(VENV)/.installed-run
 	$(BIN)/python -m hil.dynamics.native || true
 	@touch $@
 

@@ -2,16 +2,16 @@
 
 :func:`kernel_for` gives :func:`hil.dynamics.kernel.inner_steps` compiled or the
 pure-Python function itself; all give the same bits (tests/dynamics/test_kernel.py,
-test_native.py). The compiled code comes in two forms:
+test_native.py). The compiled kernel comes in two forms, both through public APIs only:
 
-* the **native code** (:mod:`hil.dynamics.native`): numba's machine code for the chain,
-  written once to a cache entry (``make`` builds it) and loaded without numba, a shared
-  library in a few milliseconds or an object llvmlite maps in about 70 ms: a flight uses
-  it from :data:`NATIVE_MIN_STEPS` steps on;
-* **numba** itself (``numba.njit(fastmath=False)``, from numba's own cache) where there is
-  no native entry for these kernels: importing numba and loading its code costs a process
-  about 0.3 s, earned back only over some 40,000 physics steps (:data:`MIN_STEPS`, 400 s
-  of flight at 10 ms, see docs/dynamics.md).
+* the **C kernel** (:mod:`hil.dynamics.native`): hil/dynamics/kernel.c built by the C
+  compiler into a shared library (``make`` builds it, else the first flight that wants
+  it, in about half a second) and opened with ``ctypes`` in about a millisecond: a
+  flight uses it from :data:`NATIVE_MIN_STEPS` steps on wherever a C compiler is;
+* **numba** (``numba.njit(fastmath=False, cache=True)``, the optional ``jit`` extra)
+  where there is no C compiler: importing numba and loading its cached code costs a
+  process about 0.3-1 s, earned back only over some 40,000 physics steps
+  (:data:`MIN_STEPS`, 400 s of flight at 10 ms, see docs/dynamics.md).
 
 Either is used too once the process has it loaded (a tool flying many runs calls
 :func:`preload` once). :func:`preload` loads it in a background thread, so that a run can
@@ -20,16 +20,16 @@ always the compiled one. ``jit.inner_steps`` and ``jit.ACTIVE`` (``"native"``,
 ``"numba"`` or ``"python"``) are the compiled kernel if it can be had (loading it on
 first use), for tools and tests.
 
-How the chain is compiled: the kernels call each other through their modules' globals,
+How numba compiles the chain: the kernels call each other through their modules' globals,
 and numba needs compiled callees there. Rather than swapping the module globals (which
 would leave the pure-Python functions calling compiled ones), each kernel is compiled
 from a copy of the function whose globals map the kernels it calls to their compiled
 copies; the modules stay untouched.
 
-On-disk cache: only the entry point is cached (``cache=True``), the callees are compiled
-in memory when it is. numba keys a cache entry on the entry point's own source file and
-bytecode, not on the files of what it calls, so the entry point carries a digest of the
-source files of the whole chain: editing any kernel forces a recompile instead of
+numba's on-disk cache: only the entry point is cached (``cache=True``), the callees are
+compiled in memory when it is. numba keys a cache entry on the entry point's own source
+file and bytecode, not on the files of what it calls, so the entry point carries a digest
+of the source files of the whole chain: editing any kernel forces a recompile instead of
 loading a stale one.
 """
 from __future__ import annotations
@@ -41,7 +41,7 @@ import threading
 import types
 from typing import Any
 
-from hil.dynamics import kernel
+from hil.dynamics import kernel, native
 
 
 def _callees(f):
@@ -113,10 +113,11 @@ _segments_chain: Any = None
 
 #: Physics steps from which a run uses numba's compiled kernel (see the module docstring).
 MIN_STEPS = 40_000
-#: The same for the native code (:mod:`hil.dynamics.native`), which costs a process at
-#: most about 70 ms to load instead of 0.3 s: the Python kernel's 13 us a step more pay
-#: for it from some 5,000 steps (50 s of flight at 10 ms).
-NATIVE_MIN_STEPS = 5_000
+#: The same for the C kernel (:mod:`hil.dynamics.native`), which costs a process about
+#: a millisecond to load: the Python kernel's 13 us a step more pay for it from some 100
+#: steps; from 1,000 (10 s of flight at 10 ms), so that a flight too short to notice
+#: does not build it the first time.
+NATIVE_MIN_STEPS = 1_000
 
 #: What :func:`_load` gives without a compiled kernel: (active, inner_steps, inner_segments).
 _PYTHON = ("python", kernel.inner_steps, kernel.inner_segments)
@@ -127,12 +128,17 @@ _loader: threading.Thread | None = None
 
 
 def _load():
-    """(active, inner_steps, inner_segments): the native code if there is one for these
-    kernels, else numba's, else the Python kernels."""
+    """(active, inner_steps, inner_segments): the C kernel where a C compiler is (built
+    first if it is not yet), else numba's, else the Python kernels."""
     if os.environ.get("HIL_NO_JIT"):
         return _PYTHON
-    from hil.dynamics import native
     kernels = native.load()
+    if kernels is None and native.compiler() is not None:
+        try:
+            native.build()
+        except (OSError, RuntimeError):
+            pass                  # a compiler that fails, a read-only cache: the others serve
+        kernels = native.load()
     if kernels is not None:
         return ("native", *kernels)
     return _load_numba()
@@ -157,8 +163,8 @@ def _load_numba():
             compiled = numba.njit(fastmath=False, cache=cache)(_entry(digest))
             segments = numba.njit(fastmath=False, cache=cache)(_segments_entry(digest))
             # Loads (or compiles) the machine code now.
-            compiled(*_warm_up_args())
-            segments(*_warm_up_args()[:-1], no_counts)
+            compiled(*kernel.zero_step_args())
+            segments(*kernel.zero_step_args()[:-1], no_counts)
             break
         except RuntimeError as exc:
             # No writable cache anywhere (a read-only install and HOME): compile in
@@ -166,17 +172,6 @@ def _load_numba():
             if not cache or "cannot cache" not in str(exc):
                 raise
     return "numba", compiled, segments
-
-
-def _warm_up_args() -> tuple:
-    """Arguments of the types a run passes, for zero steps."""
-    from hil.actuation.copilot import Copilot, CopilotParams
-    from hil.dynamics.params import AEROSONDE
-    from hil.sensors.ir import IrPairParams
-    cp = Copilot(CopilotParams())
-    return ((0.0,) * 12, (0.0,) * 4, (0.0,) * 3, AEROSONDE.packed,
-            kernel.pack_ir(IrPairParams(), IrPairParams()), (0.0,) * 4, cp.params.packed,
-            cp.loop_state, 0.01, 0)
 
 
 def _compiled() -> tuple:
@@ -199,8 +194,7 @@ def wants_compiled(n_steps: int | None) -> bool:
         return True
     if n_steps >= MIN_STEPS:
         return True
-    from hil.dynamics import native
-    return n_steps >= NATIVE_MIN_STEPS and native.entry_path() is not None
+    return n_steps >= NATIVE_MIN_STEPS and native.compiler() is not None
 
 
 def preload(n_steps: int | None = None) -> None:

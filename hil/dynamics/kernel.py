@@ -22,10 +22,11 @@ Tuple layouts
 """
 from __future__ import annotations
 
-from hil.actuation.copilot import copilot_law
+from hil.actuation.copilot import Copilot, CopilotParams, copilot_law
 from hil.actuation.summing import summing_stage_v
 from hil.dynamics.integrate import rk4_core
-from hil.sensors.ir import roll_pitch_v
+from hil.dynamics.params import AEROSONDE
+from hil.sensors.ir import IrPairParams, roll_pitch_v
 
 
 def pack_ir(roll, pitch, roll_bias_v: float = 0.0, pitch_bias_v: float = 0.0) -> tuple:
@@ -33,6 +34,15 @@ def pack_ir(roll, pitch, roll_bias_v: float = 0.0, pitch_bias_v: float = 0.0) ->
     :class:`~hil.sensors.ir.IrPairParams` and the biases (V) added to their outputs."""
     return (float(roll.vmax_v), float(roll.voffset_v), float(roll_bias_v),
             float(pitch.vmax_v), float(pitch.voffset_v), float(pitch_bias_v))
+
+
+def zero_step_args() -> tuple:
+    """Arguments of :func:`inner_steps` of the types and lengths a run passes, for zero
+    steps (a compiled kernel is warmed up and checked with them)."""
+    cp = Copilot(CopilotParams())
+    return ((0.0,) * 12, (0.0,) * 4, (0.0,) * 3, AEROSONDE.packed,
+            pack_ir(IrPairParams(), IrPairParams()), (0.0,) * 4, cp.params.packed,
+            cp.loop_state, 0.01, 0)
 
 
 def inner_steps(s, c, w, k, ir, dac, cp, loop, dt, n):

@@ -154,7 +154,7 @@ def test_chain_discovery_reaches_every_kernel():
 @pytest.fixture(scope="module")
 def numba_kernels():
     """numba's compiled (inner_steps, inner_segments), whatever a run would pick (the
-    native code, tests/dynamics/test_native.py, comes first where it is built)."""
+    C kernel, tests/dynamics/test_native.py, comes first where a C compiler is)."""
     active, steps, segments = jit._load_numba()
     if active != "numba":
         pytest.skip("numba not installed")
@@ -200,12 +200,12 @@ def test_the_compiled_kernel_only_for_flights_that_repay_its_loading(monkeypatch
         monkeypatch.delenv(name, raising=False)
     monkeypatch.setattr(jit, "_loaded", None)
     from hil.dynamics import native
-    # Without native code: numba, from MIN_STEPS on.
-    monkeypatch.setattr(native, "entry_path", lambda: None)
+    # Without a C compiler: numba, from MIN_STEPS on.
+    monkeypatch.setattr(native, "compiler", lambda: None)
     assert jit.kernel_for(jit.MIN_STEPS - 1) is kernel.inner_steps
     assert jit.wants_compiled(jit.MIN_STEPS) and jit.wants_compiled(None)
-    # With one: from NATIVE_MIN_STEPS on, far sooner.
-    monkeypatch.setattr(native, "entry_path", lambda: Path("kernel.o"))
+    # With one: the C kernel, from NATIVE_MIN_STEPS on, far sooner.
+    monkeypatch.setattr(native, "compiler", lambda: ["cc"])
     assert jit.NATIVE_MIN_STEPS < jit.MIN_STEPS
     assert jit.kernel_for(jit.NATIVE_MIN_STEPS - 1) is kernel.inner_steps
     assert jit.wants_compiled(jit.NATIVE_MIN_STEPS)
@@ -221,7 +221,7 @@ def test_the_compiled_kernel_only_for_flights_that_repay_its_loading(monkeypatch
     assert jit.kernel_for(1) is loaded
 
 
-@pytest.mark.skipif(jit.ACTIVE == "python", reason="no compiled kernel: numba not installed, or HIL_NO_JIT")
+@pytest.mark.skipif(jit.ACTIVE == "python", reason="no compiled kernel: neither a C compiler nor numba, or HIL_NO_JIT")
 def test_preloading_in_the_background_gives_the_same_kernel():
     jit.preload(None)
     assert jit.kernel_for(None) is jit.inner_steps
@@ -246,7 +246,7 @@ def test_no_writable_cache_compiles_in_memory_instead_of_failing(monkeypatch):
     monkeypatch.delenv("HIL_NO_JIT", raising=False)
     active, compiled, segments = jit._load_numba()
     assert active == "numba"
-    args = list(jit._warm_up_args())
+    args = list(kernel.zero_step_args())
     args[0] = (0.0, 0.0, -992.0, 0.0, 0.0576, 0.0, 27.83, 0.0, 1.6, 0.0, 0.0, 0.0)   # level, 27.9 m/s
     args[1] = (0.0, -0.023, 0.0, 11.0)
     assert compiled(*args[:-1], 5) == kernel.inner_steps(*args[:-1], 5)     # bit for bit

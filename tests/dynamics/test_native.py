@@ -1,79 +1,83 @@
-"""The native code of the compiled kernel (hil/dynamics/native.py): built here into a
-cache of the test's own, loaded without numba, and bit for bit the Python kernel.
+"""The C kernel (hil/dynamics/kernel.c, built and loaded by hil/dynamics/native.py):
+built here into a cache of the test's own, loaded without numba, and bit for bit the
+Python kernel.
 
-Every comparison is exact (==), as in test_kernel.py: the object is numba's machine code
-for the same IEEE double operations in the same order.
+Every comparison is exact (==, or equal bit patterns where a value may be a NaN, any NaN
+equal to any other), as in
+test_kernel.py: kernel.c performs the same IEEE double operations in the same order with
+the same C math library, compiled without contraction or reordering, so any difference at
+all is a bug in kernel.c (or a compiler or flag that changed the arithmetic).
 """
+import ast
 import json
+import math
 import os
+import struct
 import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
 
 from hil.dynamics import jit, kernel, native
 from tests.dynamics.test_kernel import COUNTS, SATURATED, TURN_CLIMB
 
-pytest.importorskip("numba")
 REPO = Path(__file__).resolve().parents[2]
 
+if native.compiler() is None:
+    pytest.skip("no C compiler ($CC or cc) to build the kernel with", allow_module_level=True)
 
-@pytest.fixture(scope="module", params=["shared", "object"])
-def cache(request, tmp_path_factory):
-    """A cache directory holding an entry built for these kernels, in either form: with
-    the shared library a C toolchain links (loaded with dlopen), or the object alone
-    (mapped with llvmlite). The process loads it anew (not an entry ``make`` built)."""
-    form = request.param
-    if form == "shared" and native._linker() is None:
-        pytest.skip("no C compiler to link the shared library with")
-    root = tmp_path_factory.mktemp(f"xdg-{form}")
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    """A cache directory holding a library built here for this source and compiler,
+    loaded anew by the process (not the one ``make`` built)."""
+    root = tmp_path_factory.mktemp("xdg")
     user = root / "uav-hil-bench"
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(native, "cache_dirs", lambda: [user])
         mp.setattr(native, "_loaded", None)
-        if form == "object":
-            mp.setattr(native, "_linker", lambda: None)
         path = native.build()
-        if form == "shared" and not path.with_suffix(".so").is_file():
-            pytest.skip("the C compiler here could not link a shared library")
-        yield root, path, form
-
-
-def loaded_form() -> str:
-    """What the process runs the kernel from: "shared" (dlopen) or "object" (llvmlite)."""
-    import ctypes
-    return "shared" if isinstance(native._loaded[0], ctypes.CDLL) else "object"
+        yield root, path
 
 
 @pytest.fixture()
 def kernels(cache):
     loaded = native.load()
     assert loaded is not None
-    assert loaded_form() == cache[2]
     return loaded
 
 
-def test_the_entry_is_written_where_asked_and_named_after_its_key(cache):
-    root, path, form = cache
+def c_function():
+    """The loaded library's C function, for calls that bypass the Python fallback."""
+    assert native._loaded is not None
+    return native._loaded[1]
+
+
+def test_the_library_is_written_where_asked_and_named_after_its_key(cache):
+    root, path = cache
     assert path.parent == root / "uav-hil-bench"
-    assert path.name == f"kernel-{native._key()}.o"
+    assert path.name == f"kernel-{native._key(native.compiler())}.so"
     assert native.entry_path() == path
-    assert path.read_bytes().startswith(native._MAGIC)
-    assert path.with_suffix(".so").is_file() == (form == "shared")
+    assert path.read_bytes()[:4] == b"\x7fELF" or not sys.platform.startswith("linux")
 
 
 @pytest.mark.parametrize("case, n", [(TURN_CLIMB, 6000), (SATURATED, 150), (TURN_CLIMB, 0)])
-def test_native_steps_equal_python(kernels, case, n):
+def test_c_steps_equal_python(kernels, case, n):
     steps, _ = kernels
     assert steps is not kernel.inner_steps
+    # The C function itself, not the Python fallback, gave them: status 0, all finite.
+    status, values = native.call(c_function(), *case.kernel_args(n)[:-1], (n,))
+    assert status == 0 and all(map(math.isfinite, values))
     assert steps(*case.kernel_args(n)) == kernel.inner_steps(*case.kernel_args(n))
 
 
 @pytest.mark.parametrize("case", [TURN_CLIMB, SATURATED])
 @pytest.mark.parametrize("counts", [COUNTS, [], [0, 5, 0]])
-def test_native_segments_equal_python(kernels, case, counts):
+def test_c_segments_equal_python(kernels, case, counts):
     _, segments = kernels
     args = case.kernel_args(0)[:-1]
     steps = np.array(counts, dtype=np.int64)     # as World passes them
@@ -81,81 +85,179 @@ def test_native_segments_equal_python(kernels, case, counts):
 
 
 def test_zero_airspeed_raises_what_the_python_kernel_raises(kernels):
-    # The object divides by zero the IEEE way; the call is then flown by the Python
+    # kernel.c reports the zero divisor (status 1); the call is then flown by the Python
     # kernel, which raises as every other kernel does.
     steps, _ = kernels
     args = list(TURN_CLIMB.kernel_args(3))
     args[0], args[2] = (0.0,) * 12, (0.0, 0.0, 0.0)    # at rest in still air
     with pytest.raises(ZeroDivisionError):
         kernel.inner_steps(*args)
+    assert native.call(c_function(), *args[:-1], (3,))[0] == 1
     with pytest.raises(ZeroDivisionError):
         steps(*args)
 
 
-def test_an_entry_for_other_kernels_is_not_used(cache, monkeypatch):
-    # Editing any kernel changes the digest of their sources, so the name looked for.
-    monkeypatch.setattr(jit, "_sources_digest", lambda functions: "an edited kernel")
-    assert native.entry_path() is None
+def _bits(result) -> list:
+    """The doubles of a kernel result as bit patterns, every NaN as "nan": the sign and
+    payload of a NaN are not even CPython's own to keep (its specialised float
+    operations may take their operands the other way round)."""
+    s, c, loop = result
+    return [_bit(x) for x in (*s, *c, *loop)]
+
+
+def _bit(x: float):
+    return "nan" if math.isnan(x) else struct.pack("<d", x)
+
+
+def _outcome(fn, args):
+    try:
+        return _bits(fn(*args))
+    except (ZeroDivisionError, ValueError) as exc:
+        return type(exc)
+
+
+# Values of every kind a state, a control or a wind may take: near a flight's, far from
+# it, zero, and a few non-finite ones.
+_any = st.one_of(st.floats(-50.0, 50.0), st.sampled_from([0.0, -0.0, math.nan, math.inf, -math.inf]),
+                 st.floats(allow_nan=True, allow_infinity=True))
+_near = st.floats(-0.5, 0.5)
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@given(ds=st.lists(_near, min_size=12, max_size=12), odd=st.lists(st.tuples(st.integers(0, 20), _any), max_size=3),
+       controls=st.tuples(st.floats(-1.0, 1.0), st.floats(-1.0, 1.0), st.floats(-0.5, 0.5), st.floats(0.0, 60.0)),
+       wind=st.tuples(st.floats(-15.0, 15.0), st.floats(-15.0, 15.0), st.floats(-5.0, 5.0)),
+       dac=st.tuples(*[st.floats(0.0, 3.3)] * 4), loop=st.tuples(*[st.floats(-1.0, 1.0)] * 4),
+       n=st.integers(0, 40))
+def test_random_flights_equal_python_bit_for_bit(kernels, ds, odd, controls, wind, dac, loop, n):
+    # States about a trim, perturbed in every state; then up to three of the 19 state,
+    # control and wind values replaced by anything (huge, zero, NaN, infinite). The C
+    # kernel must give the Python kernel's bits, or raise what it raises.
+    steps, _ = kernels
+    base = TURN_CLIMB.kernel_args(n)
+    s = [a + 20.0 * d if i < 3 else a + d * (10.0 if 6 <= i < 9 else 1.0) for i, (a, d) in enumerate(zip(base[0], ds))]
+    values = [*s, *controls, *wind]
+    for at, x in odd:
+        if at < len(values):
+            values[at] = x
+    args = (tuple(values[:12]), tuple(values[12:16]), tuple(values[16:19]), base[3], base[4], dac,
+            base[6], loop, base[8], n)
+    want = _outcome(kernel.inner_steps, args)
+    assert _outcome(steps, args) == want
+    status, raw = native.call(c_function(), *args[:-1], (n,))
+    kept = isinstance(want, list) and all(map(math.isfinite, raw))
+    event("flown by C" if kept else "Python raised" if not isinstance(want, list) else "non-finite")
+    if kept:
+        # Where the C function's own output is kept (finite), it is the Python bits.
+        assert status == 0
+        assert [_bit(x) for x in raw] == want
+    elif not isinstance(want, list):
+        # Python raised: the C function reported it, or its output says so (non-finite).
+        assert status == 1 or not all(map(math.isfinite, raw))
+
+
+def test_random_finite_flights_are_flown_by_c(kernels):
+    # The property above would hold trivially if every call fell back to Python. Here
+    # 200 seeded flights about the trim, every state, control and wind perturbed: each
+    # is flown by the C function itself (status 0, finite) and gives the Python bits.
+    rng = np.random.default_rng(25)
+    base = TURN_CLIMB.kernel_args(30)
+    for _ in range(200):
+        s = tuple(float(x) for x in np.asarray(base[0]) + rng.normal(0.0, 0.2, 12) * [20, 20, 20, 1, 1, 1, 5, 5, 5, 1, 1, 1])
+        c = tuple(float(x) for x in np.asarray(base[1]) + rng.normal(0.0, 0.1, 4))
+        w = tuple(float(x) for x in rng.normal(0.0, 5.0, 3))
+        args = (s, c, w, *base[3:])
+        status, raw = native.call(c_function(), *args[:-1], (30,))
+        assert status == 0 and all(map(math.isfinite, raw))
+        assert [_bit(x) for x in raw] == _bits(kernel.inner_steps(*args))
+
+
+def test_an_edited_source_or_other_compiler_is_another_library(cache, tmp_path, monkeypatch):
+    # The name looked for changes with kernel.c, the compiler (and its arguments) and
+    # the flags: a library built for other ones is never used.
+    edited = tmp_path / "kernel.c"
+    edited.write_text(native.SOURCE.read_text() + "/* edited */\n")
+    name = native._name()
+    monkeypatch.setattr(native, "SOURCE", edited)
+    assert native._name() != name and native.entry_path() is None and native.load() is None
+    monkeypatch.undo()
+    monkeypatch.setattr(native, "cache_dirs", lambda: [cache[0] / "uav-hil-bench"])
+    monkeypatch.setenv("CC", f"{native.compiler()[0]} -g")
+    assert native._name() != name and native.entry_path() is None
+    monkeypatch.delenv("CC")
+    monkeypatch.setattr(native, "CFLAGS", (*native.CFLAGS, "-ffast-math"))
+    assert native._name() != name
+
+
+def test_a_library_for_other_tuples_is_refused(tmp_path, monkeypatch):
+    # A kernel.c written for another number of airframe parameters reports its layout;
+    # the loader refuses it rather than read the wrong doubles.
+    other = tmp_path / "kernel.c"
+    other.write_text(native.SOURCE.read_text().replace("N_K = 43", "N_K = 44"))
+    monkeypatch.setattr(native, "SOURCE", other)
+    monkeypatch.setattr(native, "cache_dirs", lambda: [tmp_path / "cache"])
+    monkeypatch.setattr(native, "_loaded", None)
+    assert native.build().is_file()
     assert native.load() is None
 
 
-@pytest.mark.parametrize("damage", ["magic", "sizes", "format", "truncated", "header-list", "no-symbol",
-                                    "shared-not-a-table"])
-def test_a_damaged_or_foreign_entry_is_refused(cache, tmp_path, monkeypatch, damage):
-    _, good, _ = cache
-    raw = good.read_bytes()
-    head, _, obj = raw[len(native._MAGIC):].partition(b"\n")
-    header = json.loads(head)
-    if damage == "magic":
-        raw = b"something else\n" + raw[len(native._MAGIC):]
-    elif damage == "truncated":
-        raw = raw[:len(native._MAGIC) + len(head) + 1 + len(obj) // 3]
-    elif damage == "header-list":
-        raw = native._MAGIC + b"[1, 2]\n" + obj
-    elif damage == "no-symbol":
-        del header["symbol"]
-        raw = native._MAGIC + json.dumps(header).encode() + b"\n" + obj
-    elif damage == "shared-not-a-table":
-        # and the object damaged too, so that nothing is left to load
-        header["shared"], header["sha256"] = "kernel.so", "0" * 64
-        raw = native._MAGIC + json.dumps(header).encode() + b"\n" + obj
-    else:
-        header["sizes" if damage == "sizes" else "format"] = [1] if damage == "sizes" else 99
-        raw = native._MAGIC + json.dumps(header).encode() + b"\n" + obj
-    (tmp_path / good.name).write_bytes(raw)
+def test_a_damaged_library_is_refused(cache, tmp_path, monkeypatch):
+    _, good = cache
+    (tmp_path / good.name).write_bytes(good.read_bytes()[:200])
     monkeypatch.setattr(native, "cache_dirs", lambda: [tmp_path])
     monkeypatch.setattr(native, "_loaded", None)
+    assert native.entry_path() == tmp_path / good.name
     assert native.load() is None
 
 
-def test_a_damaged_shared_library_falls_back_to_the_object(cache, tmp_path, monkeypatch):
-    # dlopen of a damaged library could crash the process: its checksum is checked
-    # first, and the object beside it is mapped instead, with the same bits.
-    _, good, form = cache
-    header = json.loads(good.read_bytes()[len(native._MAGIC):].partition(b"\n")[0])
-    if form != "shared":
-        assert "shared" not in header     # nothing to damage: the entry names no library
-        return
-    (tmp_path / good.name).write_bytes(good.read_bytes())
-    library = good.with_suffix(".so").read_bytes()
-    (tmp_path / good.with_suffix(".so").name).write_bytes(library[:-100] + b"\0" * 100)
-    monkeypatch.setattr(native, "cache_dirs", lambda: [tmp_path])
+def test_no_compiler_no_library_and_numba_or_python_flies(monkeypatch, tmp_path):
+    monkeypatch.setenv("CC", str(tmp_path / "no-such-cc"))
+    monkeypatch.delenv("HIL_NO_JIT", raising=False)
+    monkeypatch.delenv("HIL_JIT", raising=False)
+    monkeypatch.setattr(jit, "_loaded", None)
+    assert native.compiler() is None and native.entry_path() is None and native.load() is None
+    with pytest.raises(RuntimeError, match=r"no C compiler \(\$CC or cc\)"):
+        native.build()
+    assert not jit.wants_compiled(jit.MIN_STEPS - 1) and jit.wants_compiled(jit.MIN_STEPS)
+    active, steps, _ = jit._load()
+    assert active in ("numba", "python")
+    assert steps(*SATURATED.kernel_args(20)) == kernel.inner_steps(*SATURATED.kernel_args(20))
+
+
+def test_a_failing_compiler_is_named_and_leaves_numba_or_python(monkeypatch, tmp_path):
+    failing = tmp_path / "cc"
+    failing.write_text("#!/bin/sh\necho 'cc1: fatal error: out of memory' >&2\nexit 4\n")
+    failing.chmod(0o755)
+    monkeypatch.setenv("CC", str(failing))
+    monkeypatch.setattr(native, "cache_dirs", lambda: [tmp_path / "cache"])
+    monkeypatch.delenv("HIL_NO_JIT", raising=False)
+    with pytest.raises(RuntimeError, match=r"cc failed on kernel.c \(exit 4\): cc1: fatal error: out of memory"):
+        native.build()
+    assert jit._load()[0] in ("numba", "python")
+
+
+def test_the_first_flight_that_wants_it_builds_it(monkeypatch, tmp_path):
+    monkeypatch.setattr(native, "cache_dirs", lambda: [tmp_path / "cache"])
     monkeypatch.setattr(native, "_loaded", None)
-    steps, _ = native.load()
-    assert loaded_form() == "object"
-    assert steps(*TURN_CLIMB.kernel_args(300)) == kernel.inner_steps(*TURN_CLIMB.kernel_args(300))
-
-
-def test_no_entry_leaves_numba_or_python(monkeypatch, tmp_path):
-    monkeypatch.setattr(native, "cache_dirs", lambda: [tmp_path / "none"])
+    monkeypatch.delenv("HIL_NO_JIT", raising=False)
     assert native.entry_path() is None
-    assert native.load() is None
+    active, steps, _ = jit._load()
+    assert active == "native" and native.entry_path() is not None
+    assert steps(*TURN_CLIMB.kernel_args(500)) == kernel.inner_steps(*TURN_CLIMB.kernel_args(500))
+
+
+def test_no_writable_cache_is_an_error_naming_the_directories(tmp_path, monkeypatch):
+    blocked = tmp_path / "file"
+    blocked.write_text("")
+    monkeypatch.setattr(native, "cache_dirs", lambda: [blocked / "cache"])
+    with pytest.raises(OSError, match=r"no writable cache directory for the compiled kernel: .*file/cache"):
+        native.build()
 
 
 def test_a_fresh_process_loads_it_without_numba(cache):
-    # What a run gets: the entry loaded without numba (and, as a shared library, without
-    # llvmlite's LLVM), and the kernel a flight of 5,000 steps picks is that one.
-    root, _, form = cache
+    # What a run gets: the library loaded without numba, and the kernel a flight of
+    # NATIVE_MIN_STEPS steps picks is that one.
+    root, _ = cache
     code = f"""
 import json, sys
 from pathlib import Path
@@ -164,18 +266,19 @@ native.cache_dirs = lambda: [Path({str(root / "uav-hil-bench")!r})]   # not the 
 from tests.dynamics.test_kernel import TURN_CLIMB
 steps = jit.kernel_for({jit.NATIVE_MIN_STEPS})
 same = steps(*TURN_CLIMB.kernel_args(2000)) == kernel.inner_steps(*TURN_CLIMB.kernel_args(2000))
-print(json.dumps([jit.ACTIVE, "numba" in sys.modules, "llvmlite.binding" in sys.modules, same]))
+print(json.dumps([jit.ACTIVE, "numba" in sys.modules, "llvmlite" in sys.modules, same]))
 """
     env = dict(os.environ)
     env.pop("HIL_NO_JIT", None)
     env.pop("HIL_JIT", None)
     out = subprocess.run([sys.executable, "-c", code], cwd=REPO, env=env, capture_output=True,
                          text=True, timeout=120, check=True).stdout
-    assert json.loads(out) == ["native", False, form == "object", True]
+    assert json.loads(out) == ["native", False, False, True]
 
 
-def test_the_command_builds_once_then_reports_the_entry(cache, monkeypatch, capsys):
-    _, path, _ = cache
+def test_the_command_builds_once_then_reports_the_library(cache, monkeypatch, capsys):
+    _, path = cache
+    monkeypatch.setattr(native, "cache_dirs", lambda: [path.parent])
     assert native.main([]) == 0
     assert f"{path} (up to date)" in capsys.readouterr().out
     monkeypatch.setattr(native, "build", lambda: (_ for _ in ()).throw(OSError("read-only")))
@@ -183,45 +286,25 @@ def test_the_command_builds_once_then_reports_the_entry(cache, monkeypatch, caps
     assert "no compiled kernel built (read-only)" in capsys.readouterr().err
 
 
-def test_the_build_refuses_code_that_calls_more_than_the_math_library():
-    # The object is loaded with nothing but the process's C library to resolve against:
-    # a call to anything else (numba's runtime, say) must stop the build, not the run.
-    pytest.importorskip("llvmlite")
-    ir = """
-define i32 @kernel(double %x) {
-  %a = call double @sin(double %x)
-  %b = call double @CALLEE(double %a)
-  ret i32 0
-}
-define i32 @wrapper() {
-  %s = call i32 @kernel(double 1.0)
-  ret i32 %s
-}
-declare double @sin(double)
-declare double @CALLEE(double)
-"""
-    obj = native._object_code(ir.replace("CALLEE", "cos"), "wrapper", "kernel")
-    assert obj[:4] == b"\x7fELF" or not sys.platform.startswith("linux")
-    with pytest.raises(RuntimeError, match=r"more than the C math library: \['NRT_Free'\]"):
-        native._object_code(ir.replace("CALLEE", "NRT_Free"), "wrapper", "kernel")
-
-
-def test_a_failing_linker_leaves_the_object_alone(tmp_path, monkeypatch):
-    # A toolchain that is there but cannot link: the entry is written without a
-    # library, and llvmlite maps the object.
-    monkeypatch.setattr(native, "cache_dirs", lambda: [tmp_path])
-    monkeypatch.setattr(native, "_linker", lambda: ["false"])
-    monkeypatch.setattr(native, "_loaded", None)
-    path = native.build()
-    assert not path.with_suffix(".so").exists()
-    assert "shared" not in json.loads(path.read_bytes()[len(native._MAGIC):].partition(b"\n")[0])
-    steps, _ = native.load()
-    assert loaded_form() == "object"
-    assert steps(*SATURATED.kernel_args(50)) == kernel.inner_steps(*SATURATED.kernel_args(50))
-
-
 def test_the_command_refuses_what_it_does_not_know(capsys):
     with pytest.raises(SystemExit) as stop:
         native.main(["--bogus"])
     assert stop.value.code == 2
     assert "unrecognized arguments: --bogus" in capsys.readouterr().err
+
+
+def test_no_import_cycle_between_the_loaders():
+    # native (the C kernel) knows nothing of jit (which picks a kernel), at no level.
+    tree = ast.parse(Path(native.__file__).read_text())
+    imported = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+    imported |= {f"{n.module}.{a.name}" for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)
+                 for a in n.names}
+    assert not any("jit" in name or "numba" in name or "llvmlite" in name for name in imported)
+
+
+def test_the_source_ships_with_the_package():
+    # A non-editable install carries kernel.c (pyproject's package-data).
+    import tomllib
+    data = tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]
+    assert "kernel.c" in data["hil.dynamics"]
+    assert native.SOURCE.is_file()
