@@ -11,6 +11,9 @@ over the ``n`` steps.
 
 :func:`inner_steps` calls only kernels of other modules, so it can be compiled with
 them (see :mod:`hil.dynamics.jit`, which also picks the compiled or the Python one).
+hil/dynamics/kernel.c is the same chain written in C, operation for operation: a change
+to any of these kernels is made there too (tests/dynamics/test_native.py holds the two
+equal, bit for bit).
 
 Tuple layouts
 -------------
