@@ -21,7 +21,7 @@ from pathlib import Path
 import click
 
 from hil.groundstation.address import DEFAULT_MAVLINK_ADDRESS, check_mavlink_option, check_sysid_option
-from hil.options import finite, not_empty
+from hil.options import board_layers, finite, not_empty
 from hil.outfiles import full_disk
 
 EXIT_PASSED, EXIT_FAILED, EXIT_USAGE, EXIT_BOARD, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 4, 130
@@ -174,14 +174,13 @@ def run(config, overrides, out, board_kind, link, firmware, uart0, io_port, baud
             _fail(f"--junit-xml {junit_xml}: cannot create {parent}: {exc.strerror or exc}", EXIT_USAGE)
         if not os.access(parent, os.W_OK | os.X_OK):
             _fail(f"--junit-xml {junit_xml}: {parent} is not writable", EXIT_USAGE)
-    sets = list(overrides)
     firmware_text = " ".join(shlex.quote(f) for f in firmware) if firmware else None
-    for key, value in (("board.kind", board_kind), ("board.link", link), ("board.firmware", firmware_text),
-                       ("board.uart0", uart0), ("board.io", io_port), ("board.baud", baud)):
-        if value is not None:
-            sets.append(f"{key}={json.dumps(value)}")
+    layers = [*overrides, *board_layers((
+        ("board.kind", "--board", board_kind), ("board.link", "--link", link),
+        ("board.firmware", "--firmware", firmware_text), ("board.uart0", "--uart0", uart0),
+        ("board.io", "--io", io_port), ("board.baud", "--baud", baud)))]
     try:
-        cfg = load_config(config, sets)
+        cfg = load_config(config, layers)
     except ConfigError as exc:
         _junit(junit_xml, {}, {"config": config}, None, str(exc), "configuration")
         _json_refusal(as_json, str(exc))

@@ -23,17 +23,13 @@ board options. docs/ci.md has the whole story.
 from __future__ import annotations
 
 import csv
-import datetime
 import functools
 import glob
 import hashlib
-import json
-import math
 import os
 import re
 import shlex
 import shutil
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Iterable
@@ -42,7 +38,7 @@ import pytest
 
 if TYPE_CHECKING:
     # hil is imported where used: loading the plugin into every pytest session stays cheap
-    from hil.config import BenchConfig
+    from hil.config import BenchConfig, Layer
 
 KEEP_CHOICES = ("failed", "all", "none")
 BOARD_CHOICES = ("emulated", "serial", "model", "native")
@@ -78,24 +74,37 @@ def pytest_addoption(parser):
 @dataclass
 class _Settings:
     config_path: Path
-    sets: list             # --hil-set, then the board options, as --set strings
+    options: list          # the layers of --hil-set, then of the board options (hil.config.Layer)
     out_dir: Path
     keep: str
     worker: str
-    options: dict          # each board option's --set string -> the option as typed
+    problem: str = ""      # why the command line's layers could not be made, if so
 
     def load(self, base: Path | None = None, scenario: Path | None = None,
-             overrides: Iterable[str] = ()) -> BenchConfig:
-        """The validated configuration; raises ``ConfigError`` naming file and key."""
-        return load_scenario(base or self.config_path, scenario, [*overrides, *self.sets])
+             layers: Iterable[Layer] = ()) -> BenchConfig:
+        """The validated configuration; raises ``ConfigError`` naming the layer and key."""
+        if self.problem:
+            from hil.config import ConfigError
+            raise ConfigError(self.problem)
+        return load_scenario(base or self.config_path, scenario, [*layers, *self.options])
 
-    def message(self, exc) -> str:
-        """A configuration error in the terms of the command line: the configuration names
-        overrides ``--set``; here they are ``--hil-set`` or the board option typed."""
-        text = str(exc)
-        for set_text, option in self.options.items():
-            text = text.replace(f"--set {set_text}", option)
-        return "hil: " + text.replace("--set ", "--hil-set ")
+    @staticmethod
+    def message(exc) -> str:
+        """A configuration error as the plugin reports it; the layer (``--hil-set``, a
+        board option, the marker, ``hil_run(set=...)``) names itself."""
+        return f"hil: {exc}"
+
+
+def _option_layers(o, invocation: Path) -> list[Layer]:
+    """``--hil-set`` as typed, then the board options as values over it."""
+    from hil.config import set_layer
+    from hil.options import board_layers
+    # Firmware paths as the user typed them, relative to where pytest was started.
+    firmware = " ".join(shlex.quote(str(invocation / f)) for f in o.hil_firmware) or None
+    return [set_layer(text, "--hil-set") for text in o.hil_set] + board_layers((
+        ("board.kind", "--hil-board", o.hil_board), ("board.firmware", "--hil-firmware", firmware),
+        ("board.uart0", "--hil-uart0", o.hil_uart0), ("board.io", "--hil-io", o.hil_io),
+        ("board.baud", "--hil-baud", o.hil_baud)))
 
 
 def _explicit(config) -> bool:
@@ -109,21 +118,17 @@ def pytest_configure(config):
         "markers", f"{MARKER}(*files, check=True, **overrides): fly the test once per scenario file "
         "(globs allowed; overlaid on --hil-config); keyword overrides as section__key=value; a failed "
         "criterion fails the test unless check=False.")
+    from hil.config import ConfigError
     o = config.option
-    sets, options = list(o.hil_set), {}
-    # Firmware paths as the user typed them, relative to where pytest was started.
     invocation = Path(config.invocation_params.dir)
-    firmware = " ".join(shlex.quote(str(invocation / f)) for f in o.hil_firmware) or None
-    for key, option, value in (("board.kind", "--hil-board", o.hil_board), ("board.firmware", "--hil-firmware", firmware),
-                               ("board.uart0", "--hil-uart0", o.hil_uart0),
-                               ("board.io", "--hil-io", o.hil_io), ("board.baud", "--hil-baud", o.hil_baud)):
-        if value is not None:
-            sets.append(f"{key}={json.dumps(value)}")
-            options[sets[-1]] = f"{option} {value}"
+    try:
+        options, problem = _option_layers(o, invocation), ""
+    except ConfigError as exc:      # a --hil-set that is not SECTION.KEY=VALUE
+        options, problem = [], str(exc)
     worker = getattr(config, "workerinput", {}).get("workerid", "main")
-    settings = _Settings(config_path=invocation / o.hil_config, sets=sets,
+    settings = _Settings(config_path=invocation / o.hil_config, options=options,
                          out_dir=invocation / (o.hil_out or os.path.join("runs", "pytest")),
-                         keep=o.hil_keep, worker=worker, options=options)
+                         keep=o.hil_keep, worker=worker, problem=problem)
     config.stash[_SETTINGS] = settings
     if o.hil_out:
         # An --hil-out that cannot hold run directories (a file, /proc/x) is a usage
@@ -136,7 +141,6 @@ def pytest_configure(config):
     config.pluginmanager.register(_KeptReport(), "hil-kept-report")
     if _explicit(config):
         # A bad --hil-set is the user's typo: say which key, before anything is collected.
-        from hil.config import ConfigError
         try:
             settings.load()
         except ConfigError as exc:
@@ -146,75 +150,25 @@ def pytest_configure(config):
 # ------------------------------------------------------------------ scenario files
 
 
-def toml_value(value) -> str:
-    """A Python value as TOML text, as ``--set`` reads it back (the inverse of tomllib)."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        if math.isnan(value):
-            return "nan"
-        return repr(value) if math.isfinite(value) else ("inf" if value > 0 else "-inf")
-    if isinstance(value, str):
-        return json.dumps(value, ensure_ascii=False)
-    if isinstance(value, (datetime.date, datetime.time)):
-        return value.isoformat()
-    if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(toml_value(v) for v in value) + "]"
-    if isinstance(value, dict):
-        return "{" + ", ".join(f"{json.dumps(str(k))} = {toml_value(v)}" for k, v in value.items()) + "}"
-    raise TypeError(f"no TOML form for {type(value).__name__} {value!r}")
-
-
-def scenario_overrides(path: Path) -> list[str]:
-    """A scenario file's keys as ``--set`` strings, to overlay it on a bench file.
+def load_scenario(base: Path, scenario: Path | None, overrides: Iterable[str | Layer] = ()) -> BenchConfig:
+    """``base`` with ``scenario`` laid over it, then ``overrides``; validated.
 
     A scenario file has the form of bench.toml and holds only what it changes.
-    """
-    from hil.bounded import loads_toml, read_bytes
-    from hil.config import ConfigError, load_config
-    try:
-        raw = loads_toml(read_bytes(path).decode("utf-8"))
-    except OSError as exc:
-        raise ConfigError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError):
-        load_config(path)   # says where the syntax error is, as for any bench file
-        raise
-    out = []
-    for section, table in raw.items():
-        if not isinstance(table, dict):
-            raise ConfigError(f"{path}: {section}: expected a [section] table, got {toml_value(table)}")
-        out += [f"{section}.{key}={toml_value(value)}" for key, value in table.items()]
-    return out
-
-
-def load_scenario(base: Path, scenario: Path | None, overrides: Iterable[str] = ()) -> BenchConfig:
-    """``base`` with ``scenario`` laid over it, then ``overrides``; validated.
 
     Raises
     ------
     hil.config.ConfigError
-        Naming the file and key at fault: a key of the scenario file is named in that
-        file when the file is at fault on its own.
+        Naming the layer (the scenario file, an option ...) and the key at fault.
     """
-    from hil.config import ConfigError, load_config
-    layer = scenario_overrides(scenario) if scenario is not None else []
-    try:
-        return load_config(base, [*layer, *overrides])
-    except ConfigError as exc:
-        if scenario is None:
-            raise
-        try:
-            load_config(scenario)   # the scenario file alone names its own bad key best
-        except ConfigError as own:
-            raise own from None
-        raise ConfigError(f"{scenario} over {exc}") from None
+    from hil.config import load_config, read_layer
+    layers = [read_layer(scenario, "scenario")] if scenario is not None else []
+    return load_config(base, [*layers, *overrides])
 
 
 @dataclass(frozen=True)
 class ScenarioParam:
-    """One parametrisation of ``@pytest.mark.hil_scenario``: a file and its overrides."""
+    """One parametrisation of ``@pytest.mark.hil_scenario``: a file and the layers of the
+    marker's keywords (:class:`hil.config.Layer`)."""
 
     path: Path
     overrides: tuple = ()
@@ -226,15 +180,23 @@ class ScenarioParam:
 
 
 def _marker_overrides(kwargs: dict) -> tuple[bool, tuple]:
-    """(check, overrides): ``section__key=value`` or ``**{"section.key": value}``."""
+    """(check, layers): ``section__key=value`` or ``**{"section.key": value}``, one layer each.
+
+    Raises
+    ------
+    hil.config.ConfigError
+        A keyword that is not ``section__key`` or a value with no TOML form.
+    """
+    from hil.config import ConfigError, value_layer
     kwargs = dict(kwargs)
     check = kwargs.pop("check", True)
     out = []
     for name, value in kwargs.items():
         key = name if "." in name else name.replace("__", ".", 1)
+        label = f"@pytest.mark.{MARKER}({name}={value!r})"
         if key.count(".") != 1:
-            raise ValueError(f"{MARKER}: {name}={value!r}: expected section__key=value, e.g. wind__north_mps=3")
-        out.append(f"{key}={toml_value(value)}")
+            raise ConfigError(f"{label}: expected section__key=value, e.g. wind__north_mps=3")
+        out.append(value_layer("marker", label, key, value))
     return bool(check), tuple(out)
 
 
@@ -260,8 +222,8 @@ def pytest_generate_tests(metafunc):
     for mark in marks:
         try:
             check, overrides = _marker_overrides(mark.kwargs)
-        except ValueError as exc:
-            pytest.fail(str(exc), pytrace=False)
+        except ConfigError as exc:
+            pytest.fail(settings.message(exc), pytrace=False)
         if not mark.args:
             pytest.fail(f"{MARKER}: name at least one scenario file", pytrace=False)
         for pattern in mark.args:
@@ -271,7 +233,7 @@ def pytest_generate_tests(metafunc):
                             f"{metafunc.config.rootpath})", pytrace=False)
             for path in files:
                 try:   # every scenario is checked before anything flies
-                    settings.load(scenario=path, overrides=overrides)
+                    settings.load(scenario=path, layers=overrides)
                 except ConfigError as exc:
                     pytest.fail(settings.message(exc), pytrace=False)
                 params.append(ScenarioParam(path, overrides, check))
@@ -423,19 +385,19 @@ class HilRunner:
         scenario : path, optional
             A scenario file laid over it (default: the marked scenario, if any).
         """
-        from hil.config import ConfigError
+        from hil.config import ConfigError, set_layer, value_layer
         from hil.runner import run_bench
         marked = self._marked
         if scenario is None and marked:
             scenario_path, overrides = marked.path, list(marked.overrides)
         else:
             scenario_path, overrides = (self._path(scenario) if scenario else None), []
-        if isinstance(set, dict):
-            overrides += [f"{k}={toml_value(v)}" for k, v in set.items()]
-        elif set:
-            overrides += list(set)
         base = self._path(config) if config else None
         try:
+            if isinstance(set, dict):
+                overrides += [value_layer("call", f"hil_run(set={{{k!r}: {v!r}}})", k, v) for k, v in set.items()]
+            elif set:
+                overrides += [set_layer(text, "hil_run(set=...)", "call") for text in set]
             cfg = self._settings.load(base, scenario_path, overrides)
         except ConfigError as exc:
             pytest.fail(self._settings.message(exc), pytrace=False)

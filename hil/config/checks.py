@@ -8,15 +8,17 @@ import datetime
 import math
 from typing import Any
 
-from hil.config.keys import Key, keys_of, number_text, phrase
+from hil.config.keys import Key, keys_of, fmt, phrase
 from hil.config.layers import ConfigError, Provenance
-from hil.config.schema import LISTING_UART0_BAUD, START_OFFSET_WARN_M, WIND_CHANGE_MAX_MPS, FirmwareConfig, ScenarioConfig
+from hil.config.schema import (LISTING_UART0_BAUD, START_OFFSET_WARN_M, WIND_CHANGE_MAX_MPS, FirmwareConfig,
+                               ScenarioConfig)
 from hil.config.sections import BenchConfig
 from hil.config.tomltext import shown, toml_value
 from hil.config.windows import FaultsConfig, PilotConfig
 
 
-def bad_value(ctx: Provenance, where: str, k: Key, v: Any, by: tuple[str, str], table: dict | None = None) -> ConfigError:
+def bad_value(ctx: Provenance, where: str, k: Key, v: Any, by: tuple[str, str],
+              table: dict | None = None) -> ConfigError:
     """``LAYER: where key: expected <what the key accepts>, got <v>``."""
     return ctx.error(where, k.name, f"expected {phrase(k, table)}, got {shown(v)}", by)
 
@@ -31,7 +33,8 @@ def check_across(cfg: BenchConfig, ctx: Provenance) -> None:
     sc, board = cfg.scenario, cfg.board
     lo, hi = (datetime.date.fromisoformat(keys_of(ScenarioConfig)["start_date"].x(b)) for b in ("ge_date", "le_date"))
     if not lo <= sc.start_date <= hi:
-        raise bad_value(ctx, "[scenario]", keys_of(ScenarioConfig)["start_date"], sc.start_date, ("scenario", "start_date"))
+        raise bad_value(ctx, "[scenario]", keys_of(ScenarioConfig)["start_date"], sc.start_date,
+                        ("scenario", "start_date"))
     t = sc.start_utc
     if t.tzinfo is not None or t.microsecond:
         raise bad_value(ctx, "[scenario]", keys_of(ScenarioConfig)["start_utc"], t, ("scenario", "start_utc"))
@@ -75,14 +78,14 @@ def check_across(cfg: BenchConfig, ctx: Provenance) -> None:
                 _check_overlaps(getattr(getattr(cfg, section), kind), kind, k.window.conflicts_by, ctx, section)
     p = cfg.pilot
     if not p.pwm_off_us < p.threshold_us < p.pwm_on_us:
-        raise ctx.error("[pilot]", "threshold_us", f"expected a number between pwm_off_us ({number_text(p.pwm_off_us)}) and "
-                        f"pwm_on_us ({number_text(p.pwm_on_us)}), got {shown(p.threshold_us)}", ("pilot", "threshold_us"),
+        raise ctx.error("[pilot]", "threshold_us", f"expected a number between pwm_off_us ({fmt(p.pwm_off_us)}) and "
+                        f"pwm_on_us ({fmt(p.pwm_on_us)}), got {shown(p.threshold_us)}", ("pilot", "threshold_us"),
                         ("pilot", "pwm_off_us"), ("pilot", "pwm_on_us"))
     for i, w in enumerate(f.ir_vmax):
         voffset = getattr(cfg.ir, f"{w.pair}_voffset_v")
         if not w.vmax_v > voffset:
             raise ctx.error(f"[[faults.ir_vmax]] #{i + 1}", "vmax_v", f"expected a number > [ir] {w.pair}_voffset_v "
-                            f"({number_text(voffset)}), got {shown(w.vmax_v)}", ("faults", "ir_vmax"), ("ir", f"{w.pair}_voffset_v"))
+                            f"({fmt(voffset)}), got {shown(w.vmax_v)}", ("faults", "ir_vmax"), ("ir", f"{w.pair}_voffset_v"))
     _check_sums(cfg, ctx)
 
 
@@ -92,13 +95,13 @@ def _check_sums(cfg: BenchConfig, ctx: Provenance) -> None:
     for i, w in enumerate(f.gps_latency):   # windows of a kind do not overlap
         if not cfg.gps.latency_s + w.extra_s < 1:
             raise ctx.error(f"[[faults.gps_latency]] #{i + 1}", "extra_s", f"expected a number < 1 - [gps] latency_s "
-                            f"({number_text(cfg.gps.latency_s)}): the fix must stay younger than the previous one, got "
+                            f"({fmt(cfg.gps.latency_s)}): the fix must stay younger than the previous one, got "
                             f"{shown(w.extra_s)}", ("faults", "gps_latency"), ("gps", "latency_s"))
     for axis in ("north_mps", "east_mps", "down_mps"):
         change = (abs(sum(getattr(w, axis) for w in f.wind_step)) + sum(abs(getattr(w, axis)) for w in f.wind_gust))
         if change > WIND_CHANGE_MAX_MPS:
             raise ctx.error("[faults]", f"wind_step/wind_gust {axis}", f"expected the steps and gusts to change the "
-                            f"wind by at most {number_text(WIND_CHANGE_MAX_MPS)} m/s, got up to {number_text(change)} m/s",
+                            f"wind by at most {fmt(WIND_CHANGE_MAX_MPS)} m/s, got up to {fmt(change)} m/s",
                             ("faults", "wind_step"), ("faults", "wind_gust"))
 
 
@@ -110,8 +113,8 @@ def _check_overlaps(windows: tuple, kind: str, by: tuple, ctx: Provenance, secti
                               or "all" in (getattr(a, k), getattr(b, k)) for k in by)
             if same_target and a.start_s < b.end_s and b.start_s < a.end_s:
                 raise ctx.error(f"[[{section}.{kind}]] #{i + 1}", "start_s",
-                                f"expected no overlap with #{j + 1} ({number_text(b.start_s)} to {number_text(b.end_s)} s), "
-                                f"got {number_text(a.start_s)} to {number_text(a.end_s)} s", (section, kind))
+                                f"expected no overlap with #{j + 1} ({fmt(b.start_s)} to {fmt(b.end_s)} s), "
+                                f"got {fmt(a.start_s)} to {fmt(a.end_s)} s", (section, kind))
 
 def firmware_differs_from_listing(cfg: BenchConfig) -> list[str]:
     """The ``[firmware]`` build constants that differ from the Appendix C listing.
@@ -141,26 +144,26 @@ def config_warnings(cfg: BenchConfig) -> list[str]:
     sc, fw, src = cfg.scenario, cfg.firmware, cfg.source or "<config>"
     out = []
     if (sc.origin_lat_deg, sc.origin_lon_deg) != (fw.origin_lat_deg, fw.origin_lon_deg):
-        out.append(f"{src}: [scenario] origin ({number_text(sc.origin_lat_deg)}, {number_text(sc.origin_lon_deg)}) differs from "
-                   f"the firmware's ({number_text(fw.origin_lat_deg)}, {number_text(fw.origin_lon_deg)}): the board computes "
+        out.append(f"{src}: [scenario] origin ({fmt(sc.origin_lat_deg)}, {fmt(sc.origin_lon_deg)}) differs from "
+                   f"the firmware's ({fmt(fw.origin_lat_deg)}, {fmt(fw.origin_lon_deg)}): the board computes "
                    "positions from another origin than the host")
     if sc.waypoints != fw.waypoints:
         out.append(f"{src}: [scenario] waypoints differ from [firmware] waypoints: cross-track error is scored "
                    "against a path the firmware does not fly")
     n0, e0 = fw.waypoints[0]
     if math.hypot(sc.start_north_m - n0, sc.start_east_m - e0) > START_OFFSET_WARN_M:
-        out.append(f"{src}: [scenario] start ({number_text(sc.start_north_m)}, {number_text(sc.start_east_m)}) m is not at the "
-                   f"firmware's first waypoint ({number_text(n0)}, {number_text(e0)}) m")
+        out.append(f"{src}: [scenario] start ({fmt(sc.start_north_m)}, {fmt(sc.start_east_m)}) m is not at the "
+                   f"firmware's first waypoint ({fmt(n0)}, {fmt(e0)}) m")
     if sc.start_alt_msl_m != fw.h_d_m:
-        out.append(f"{src}: [scenario] start_alt_msl_m = {number_text(sc.start_alt_msl_m)} differs from [firmware] "
+        out.append(f"{src}: [scenario] start_alt_msl_m = {fmt(sc.start_alt_msl_m)} differs from [firmware] "
                    f"h_d_m = {fw.h_d_m}")
     assert sc.start_alt_msl_m is not None  # load_config fills it from [firmware] h_d_m
     if sc.start_alt_msl_m <= sc.ground_alt_msl_m:
-        out.append(f"{src}: [scenario] the start altitude {number_text(sc.start_alt_msl_m)} m is not above the ground "
-                   f"(ground_alt_msl_m = {number_text(sc.ground_alt_msl_m)} m): the run ends at once with a ground impact")
+        out.append(f"{src}: [scenario] the start altitude {fmt(sc.start_alt_msl_m)} m is not above the ground "
+                   f"(ground_alt_msl_m = {fmt(sc.ground_alt_msl_m)} m): the run ends at once with a ground impact")
     elif fw.h_d_m <= sc.ground_alt_msl_m:
         out.append(f"{src}: [firmware] h_d_m = {fw.h_d_m} m is not above the ground ([scenario] ground_alt_msl_m = "
-                   f"{number_text(sc.ground_alt_msl_m)} m): the firmware's set point flies the aircraft into it")
+                   f"{fmt(sc.ground_alt_msl_m)} m): the firmware's set point flies the aircraft into it")
     if cfg.board.kind == "serial" and not cfg.board.io:
         # Without io the host cannot send R: the board keeps its state between runs.
         out.append(f"{src}: [board] io is not set: the host cannot reset the board (R), so a run starts "
@@ -174,13 +177,13 @@ def config_warnings(cfg: BenchConfig) -> list[str]:
                        "leg (NaN commands)")
     for f in cfg.faults.schedule():
         if f["start_s"] >= sc.duration_s:
-            out.append(f"{src}: [[faults.{f['kind']}]] at {number_text(f['start_s'])} s is after the end of the run "
-                       f"({number_text(sc.duration_s)} s): never injected")
+            out.append(f"{src}: [[faults.{f['kind']}]] at {fmt(f['start_s'])} s is after the end of the run "
+                       f"({fmt(sc.duration_s)} s): never injected")
     pilot = cfg.pilot
     for i, w in enumerate(pilot.override):
         if w.start_s >= sc.duration_s:
-            out.append(f"{src}: [[pilot.override]] #{i + 1} at {number_text(w.start_s)} s is after the end of the run "
-                       f"({number_text(sc.duration_s)} s): the switch stays on")
+            out.append(f"{src}: [[pilot.override]] #{i + 1} at {fmt(w.start_s)} s is after the end of the run "
+                       f"({fmt(sc.duration_s)} s): the switch stays on")
     if pilot.stick and pilot.mode != "script":
         out.append(f'{src}: [[pilot.stick]] entries are flown only with [pilot] mode = "script" (mode is '
                    f'"{pilot.mode}")')

@@ -109,7 +109,7 @@ def keys_of(cls: type) -> dict[str, Key]:
 
 
 
-def number_text(x: Any) -> str:
+def fmt(x: Any) -> str:
     """A bound or a number in prose (ranges, messages): 0 rather than 0.0, as a reader writes it."""
     if isinstance(x, float) and x.is_integer() and abs(x) < 1e15:
         return str(int(x))
@@ -122,11 +122,11 @@ def _bounds_of(meta: msgspec.Meta | None) -> str:
     lo = ("[", meta.ge) if meta.ge is not None else ("(", meta.gt) if meta.gt is not None else None
     hi = ("]", meta.le) if meta.le is not None else (")", meta.lt) if meta.lt is not None else None
     if lo and hi:
-        return f"{lo[0]}{number_text(lo[1])}, {number_text(hi[1])}{hi[0]}"
+        return f"{lo[0]}{fmt(lo[1])}, {fmt(hi[1])}{hi[0]}"
     if lo:
-        return f"{'>=' if lo[0] == '[' else '>'} {number_text(lo[1])}"
+        return f"{'>=' if lo[0] == '[' else '>'} {fmt(lo[1])}"
     if hi:
-        return f"{'<=' if hi[0] == ']' else '<'} {number_text(hi[1])}"
+        return f"{'<=' if hi[0] == ']' else '<'} {fmt(hi[1])}"
     return ""
 
 
@@ -135,7 +135,7 @@ def range_text(k: Key) -> str:
     if k.base == "points":
         assert k.meta is not None  # a points key declares its lengths (see key())
         n = f"{k.meta.min_length} to {k.meta.max_length}"
-        return f"{n} pairs, each coordinate in [{number_text(-LOCAL_AREA_M)}, {number_text(LOCAL_AREA_M)}]"
+        return f"{n} pairs, each coordinate in [{fmt(-LOCAL_AREA_M)}, {fmt(LOCAL_AREA_M)}]"
     if k.base is datetime.date:
         return f"{k.x('ge_date')} to {k.x('le_date')}"
     if k.choices and k.base is int:
@@ -158,7 +158,7 @@ def phrase(k: Key, table: dict | None = None) -> str:
         s = noun + (f" in {bounds}" if bounds.startswith(("[", "(")) else f" {bounds}" if bounds else "")
         if k.x("gt_key"):
             other = (table or {}).get(k.x("gt_key"))
-            s += f" > {k.x('gt_key')}" + (f" ({number_text(other)})" if other is not None else "")
+            s += f" > {k.x('gt_key')}" + (f" ({fmt(other)})" if other is not None else "")
         if k.alternative:
             s = f'"{k.alternative}" or {s}'
         if k.x("limit"):
@@ -177,7 +177,7 @@ def phrase(k: Key, table: dict | None = None) -> str:
     if b == "points":
         assert k.meta is not None  # a points key declares its lengths (see key())
         return (f"an array of {k.meta.min_length} to {k.meta.max_length} [north_m, east_m] number pairs, "
-                f"each in [{number_text(-LOCAL_AREA_M)}, {number_text(LOCAL_AREA_M)}]")
+                f"each in [{fmt(-LOCAL_AREA_M)}, {fmt(LOCAL_AREA_M)}]")
     if b == "windows":
         return "an array of tables"
     raise ValueError(f"unknown key type {b!r}")

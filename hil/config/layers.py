@@ -66,10 +66,10 @@ def suggest(name: str, options: Iterable[str], form: str = '"{}"') -> str:
     return f" (did you mean {form.format(close[0])}?)" if close else ""
 
 
-def _split_key(dotted: str, label: str, example: str) -> tuple[str, str]:
+def _split_key(dotted: str, layer: "Layer", example: str) -> tuple[str, str]:
     parts = dotted.strip().split(".")
     if len(parts) != 2 or not all(parts):
-        raise ConfigError(f"{label}: expected {example}")
+        raise ConfigError(f"{layer.label}: expected {example}", layer)
     return parts[0], parts[1]
 
 
@@ -78,10 +78,11 @@ def set_layer(text: str, flag: str = "--set", kind: str = "set") -> Layer:
     value, else as a bare string (``board.kind=serial``)."""
     from hil.bounded import loads_toml     # deep nesting is a TOML error, not a RecursionError
     label = f"{flag} {text}"
+    empty = Layer(kind, label)       # named by a message about the text itself
     name, sep, raw = text.partition("=")
     if not sep:
-        raise ConfigError(f"{label}: expected SECTION.KEY=VALUE, e.g. gps.pos_noise_m=2")
-    section, key = _split_key(name, label, "SECTION.KEY=VALUE, e.g. gps.pos_noise_m=2")
+        raise ConfigError(f"{label}: expected SECTION.KEY=VALUE, e.g. gps.pos_noise_m=2", empty)
+    section, key = _split_key(name, empty, "SECTION.KEY=VALUE, e.g. gps.pos_noise_m=2")
     raw = raw.strip()
     try:
         parsed = loads_toml(f"v = {raw}")
@@ -89,7 +90,7 @@ def set_layer(text: str, flag: str = "--set", kind: str = "set") -> Layer:
         return Layer(kind, label, {section: {key: raw}})  # a bare word such as serial or /dev/ttyUSB0
     if list(parsed) != ["v"]:
         # "1\nx = 2": more TOML after the value, which would be dropped without a word.
-        raise ConfigError(f"{flag} {text!r}: expected one value after '=', got more TOML after it")
+        raise ConfigError(f"{flag} {text!r}: expected one value after '=', got more TOML after it", empty)
     return Layer(kind, label, {section: {key: parsed["v"]}})
 
 
@@ -101,11 +102,12 @@ def value_layer(kind: str, label: str, dotted_key: str, value: Any) -> Layer:
     ConfigError
         The key is not ``section.key`` or the value has no TOML form; names ``label``.
     """
-    section, key = _split_key(dotted_key, label, "a SECTION.KEY name, e.g. wind.north_mps")
+    empty = Layer(kind, label)       # named by a message about the value itself
+    section, key = _split_key(dotted_key, empty, "a SECTION.KEY name, e.g. wind.north_mps")
     try:
         return Layer(kind, label, {section: {key: toml_data(value)}})
     except TypeError as exc:
-        raise ConfigError(f"{label}: [{section}] {key}: {exc}") from None
+        raise ConfigError(f"{label}: [{section}] {key}: {exc}", empty) from None
 
 
 def read_layer(path: str | Path, kind: str = "file") -> Layer:

@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from hil.bounded import input_problem, loads_toml, read_bytes
+from hil.config.tomltext import toml_value
 
 MODES = ("grid", "random", "list")
 DISTRIBUTIONS = ("normal", "uniform", "choice")
@@ -148,21 +149,6 @@ class RunSpec:
         """The ``hil run`` command that repeats this run alone."""
         sets = " ".join(f"--set {shlex.quote(o)}" for o in self.overrides)
         return f"hil run {shlex.quote(str(base))} {sets}"
-
-
-def toml_literal(value: Any) -> str:
-    """``value`` as the TOML text a ``--set`` override reads back to the same value."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        return repr(value)
-    if isinstance(value, str):
-        return json.dumps(value)
-    if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(toml_literal(v) for v in value) + "]"
-    raise TypeError(f"cannot write {value!r} as a TOML value")
 
 
 # ----------------------------------------------------------------------------- loading
@@ -355,7 +341,8 @@ def expand(spec: SweepSpec) -> list[RunSpec]:
     for i, combo in enumerate(combos):
         values = dict(zip(spec.keys, combo))
         seed = int(values["scenario.seed"]) if seed_swept else run_seed(spec.seed, i)
-        overrides = list(spec.fixed) + [f"{k}={toml_literal(v)}" for k, v in values.items()]
+        # The text of the hil run command that repeats the run (and its run_id).
+        overrides = list(spec.fixed) + [f"{k}={toml_value(v)}" for k, v in values.items()]
         if not seed_swept:
             overrides.append(f"scenario.seed={seed}")
         out.append(RunSpec(index=i, values=values, seed=seed, overrides=tuple(overrides)))
@@ -371,7 +358,7 @@ def validate(spec: SweepSpec, runs: list[RunSpec]) -> None:
         Naming the sweep file, the ``[[sweep.param]]`` (or ``[sweep] set``) and the value,
         with the configuration model's own message.
     """
-    from hil.config import ConfigError, load_config
+    from hil.config import ConfigError, load_config, set_layer
     first_of: dict[str, RunSpec] = {}
     for run in runs:
         twin = first_of.setdefault(run.run_id, run)
@@ -382,18 +369,21 @@ def validate(spec: SweepSpec, runs: list[RunSpec]) -> None:
             raise SweepError(f"{spec.path}: runs {twin.index} and {run.index} are the same run ({same}): "
                              "expected every run to differ in a swept value")
     try:
-        load_config(spec.base, spec.fixed)
+        fixed = [set_layer(text, f"{spec.path}: [sweep] set", "sweep") for text in spec.fixed]
+        load_config(spec.base, fixed)
+        for run in runs:
+            load_config(spec.base, [*fixed, *_run_layers(spec, run)])
     except ConfigError as exc:
-        raise SweepError(f"{spec.path}: [sweep] set: {exc}") from None
-    for run in runs:
-        try:
-            load_config(spec.base, run.overrides)
-        except ConfigError as exc:
-            msg = str(exc)
-            culprit = next((j for j, k in enumerate(spec.keys) if k in msg), None)
-            if culprit is None:
-                where = f"run {run.index} ({', '.join(f'{k} = {v!r}' for k, v in run.values.items())})"
-            else:
-                k = spec.keys[culprit]
-                where = f'[[sweep.param]] #{culprit + 1} (key = "{k}"), value {run.values[k]!r}'
-            raise SweepError(f"{spec.path}: {where}: {msg}") from None
+        # Every layer of a sweep names the sweep file; the base file alone names itself.
+        raise SweepError(str(exc) if exc.layer is not None else f"{spec.path}: base: {exc}") from None
+
+
+def _run_layers(spec: SweepSpec, run: RunSpec) -> list:
+    """The swept values of ``run`` as layers, each naming its ``[[sweep.param]]``."""
+    from hil.config import value_layer
+    layers = [value_layer("sweep", f'{spec.path}: [[sweep.param]] #{j + 1} (key = "{k}"), value {v!r}', k, v)
+              for j, (k, v) in enumerate(run.values.items())]
+    if "scenario.seed" not in spec.keys:
+        layers.append(value_layer("sweep", f"{spec.path}: run {run.index}: scenario.seed from [sweep] seed",
+                                  "scenario.seed", run.seed))
+    return layers

@@ -6,7 +6,8 @@ import math
 
 import pytest
 
-from hil.sweep.spec import SweepError, expand, load_sweep, run_seed, toml_literal, validate
+from hil.config import toml_value
+from hil.sweep.spec import SweepError, expand, load_sweep, run_seed, validate
 from tests.sweep.conftest import GRID_2X2
 
 
@@ -119,9 +120,9 @@ def test_run_ids_differ_per_parameter_set_and_commands_repeat_the_run(write_swee
 
 
 @pytest.mark.parametrize("value", [0.1, 2.5, 1e-7, -3.0, 7, True, "GN", [1.0, 2]])
-def test_toml_literal_reads_back_through_set(value):
+def test_toml_value_reads_back_through_set(value):
     import tomllib
-    assert tomllib.loads(f"v = {toml_literal(value)}")["v"] == value
+    assert tomllib.loads(f"v = {toml_value(value)}")["v"] == value
 
 
 @pytest.mark.parametrize("body, expected", [
