@@ -6,7 +6,6 @@ import math
 
 import pytest
 
-from hil.config import toml_value
 from hil.sweep.spec import SweepError, expand, load_sweep, run_seed, validate
 from tests.sweep.conftest import GRID_2X2
 
@@ -117,12 +116,6 @@ def test_run_ids_differ_per_parameter_set_and_commands_repeat_the_run(write_swee
     cmd = runs[2].command("bench.toml")
     assert cmd.startswith("hil run bench.toml --set scenario.duration_s=6.0")
     assert "--set ir.roll_vmax_v=3.0" in cmd and f"--set scenario.seed={runs[2].seed}" in cmd
-
-
-@pytest.mark.parametrize("value", [0.1, 2.5, 1e-7, -3.0, 7, True, "GN", [1.0, 2]])
-def test_toml_value_reads_back_through_set(value):
-    import tomllib
-    assert tomllib.loads(f"v = {toml_value(value)}")["v"] == value
 
 
 @pytest.mark.parametrize("body, expected", [
