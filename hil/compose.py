@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import dataclass
 from typing import Any, Callable
 
 from hil import config as _config
@@ -132,3 +133,75 @@ def envelope_limits(cfg):
     return EnvelopeLimits(alpha_min_deg=a.alpha_min_deg, alpha_max_deg=a.alpha_max_deg, beta_max_deg=a.beta_max_deg,
                           airspeed_min_mps=a.airspeed_min_mps, airspeed_max_mps=a.airspeed_max_mps,
                           ground_alt_msl_m=cfg.scenario.ground_alt_msl_m)
+
+
+@dataclass(frozen=True)
+class ModelBoardSetup:
+    """What the design board (:mod:`hil.model.board`) takes from the configuration.
+
+    Attributes
+    ----------
+    origin_lat_deg, origin_lon_deg : float
+        The firmware's origin (deg, east positive): where its local frame is.
+    roll_pair, pitch_pair : hil.sensors.ir.IrPairParams
+        The IR pairs the design inverts eq. 4.1 with.
+    pitot : bool
+        Airspeed from the pitot sensor on A0 (else the ground speed).
+    truth : bool
+        ``[model] measurements = "truth"``: the state from the world, not the sensors.
+    thrust_n : float
+        The thrust chapter 6.1.4 takes as known (N).
+    dac_vmax_v, dac_voffset_v : float
+        The listing's actuatePitch/actuateBank constants (V).
+    framing : str
+        The telemetry record's framing (``[firmware] framing``).
+    """
+
+    origin_lat_deg: float
+    origin_lon_deg: float
+    roll_pair: Any
+    pitch_pair: Any
+    pitot: bool
+    truth: bool
+    thrust_n: float
+    dac_vmax_v: float
+    dac_voffset_v: float
+    framing: str
+
+
+def known_thrust_n(cfg) -> float:
+    """The thrust chapter 6.1.4 takes as known (N): the configured one, or the trim thrust
+    the world starts with."""
+    thrust, sc = cfg.aircraft.thrust, cfg.scenario
+    if thrust != "trim":
+        return float(thrust)
+    from hil.dynamics.trim import trim
+    return trim(sc.start_airspeed_mps, altitude_m=sc.start_alt_msl_m).thrust_n
+
+
+def model_board_setup(cfg) -> ModelBoardSetup:
+    """The :class:`ModelBoardSetup` of ``[firmware]``, ``[ir]``, ``[pressure]``, ``[model]``
+    and the known thrust."""
+    fw, pressure = cfg.firmware, cfg.pressure
+    roll, pitch, _vertical = ir_pairs(cfg)
+    return ModelBoardSetup(
+        origin_lat_deg=fw.origin_lat_deg, origin_lon_deg=fw.origin_lon_deg, roll_pair=roll, pitch_pair=pitch,
+        pitot=pressure.enabled and pressure.sensor == "airspeed", truth=cfg.model.measurements == "truth",
+        thrust_n=known_thrust_n(cfg), dac_vmax_v=fw.vmax_v, dac_voffset_v=fw.voffset_v, framing=fw.framing)
+
+
+def writes_logs(cfg) -> bool:
+    """``[output] logs``: the run writes its logs, tracks and report (not only summary.json
+    and epochs.csv)."""
+    return bool(cfg.output.logs)
+
+
+def run_settings(cfg) -> dict[str, Any]:
+    """The settings that identify a run in ``properties.json`` (beside the firmware build
+    and the changes from the file): what was flown, on which board, in which conditions."""
+    b, sc = cfg.board, cfg.scenario
+    return {"scenario": sc.name, "seed": sc.seed, "duration_s": sc.duration_s, "board": b.kind,
+            "uart0": b.uart0 or None, "io": b.io or None, "baud": b.baud,
+            "start_utc": f"{sc.start_date}T{sc.start_utc}Z", "ground_alt_msl_m": sc.ground_alt_msl_m,
+            "wind_ned_mps": list(wind_ned_mps(cfg)),
+            "gps_pos_noise_m": cfg.gps.pos_noise_m, "ir_noise_v": cfg.ir.noise_v}

@@ -318,8 +318,9 @@ class HilResult:
 
     @functools.cached_property
     def _decoded(self) -> list:
+        from hil.compose import firmware_build
         from hil.telemetry import TelemetryDecoder
-        decoder = TelemetryDecoder(framing=self.config.firmware.framing)
+        decoder = TelemetryDecoder(framing=firmware_build(self.config)["framing"])
         items = decoder.feed((self.run_dir / "uart0-tx.bin").read_bytes())
         return items + decoder.flush()
 
@@ -327,7 +328,8 @@ class HilResult:
         """What a failed test says: the scenario, each criterion with value and limit, the
         board failure if any."""
         from hil.report.format import failed_criteria_message, status
-        name = self.summary.get("scenario") or self.config.scenario.name
+        from hil.compose import run_settings
+        name = self.summary.get("scenario") or run_settings(self.config)["scenario"]
         where = f" ({self.scenario_file})" if self.scenario_file else ""
         lines = [f"scenario {name}{where}: {status(self.summary, self.error)}"]
         if self.error:

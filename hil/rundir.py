@@ -105,7 +105,8 @@ def write_interrupted_reports(run_dir: str | Path, cfg) -> None:
 
     A report that cannot be written is said on stderr: the data files matter more.
     """
-    if not cfg.output.logs:
+    from hil.compose import writes_logs
+    if not writes_logs(cfg):
         return
     import click
 

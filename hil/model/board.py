@@ -23,6 +23,7 @@ import math
 from typing import TYPE_CHECKING
 
 from hil.boards import BoardHandle
+from hil.compose import model_board_setup
 from hil.earth import LocalFrame
 from hil.link import MemoryLink
 from hil.link import io_protocol as iop
@@ -32,23 +33,12 @@ from hil.model.downlink import encode_record
 from hil.model.measurements import (GgaFix, Measurements, NmeaReader, VtgFix, airspeed_from_pitot, attitude_from_ir,
                                     truth_measurements)
 from hil.sensors.gps import ACLK_HZ, KMH_PER_MPS
-from hil.sensors.ir import IrPairParams
 
 if TYPE_CHECKING:
     from hil.world import World
 
 #: Name in the hello line.
 BOARD_NAME = "model"
-
-
-def known_thrust_n(cfg) -> float:
-    """The thrust chapter 6.1.4 takes as known: the configured one, or the trim thrust
-    the world starts with."""
-    if cfg.aircraft.thrust != "trim":
-        return float(cfg.aircraft.thrust)
-    from hil.dynamics.trim import trim
-    sc = cfg.scenario
-    return trim(sc.start_airspeed_mps, altitude_m=sc.start_alt_msl_m).thrust_n
 
 
 class ModelFirmware:
@@ -64,13 +54,10 @@ class ModelFirmware:
     def __init__(self, cfg, uart0: MemoryLink, io: MemoryLink):
         self.cfg = cfg
         self.uart0, self.io = uart0, io
-        fw = cfg.firmware
-        self.frame = LocalFrame(fw.origin_lat_deg, fw.origin_lon_deg, 0.0)
-        ir = cfg.ir
-        self.roll_pair = IrPairParams(ir.roll_vmax_v, ir.roll_voffset_v)
-        self.pitch_pair = IrPairParams(ir.pitch_vmax_v, ir.pitch_voffset_v)
-        self.pitot = cfg.pressure.enabled and cfg.pressure.sensor == "airspeed"
-        self.thrust_n = known_thrust_n(cfg)
+        self.setup = setup = model_board_setup(cfg)
+        self.frame = LocalFrame(setup.origin_lat_deg, setup.origin_lon_deg, 0.0)
+        self.roll_pair, self.pitch_pair = setup.roll_pair, setup.pitch_pair
+        self.pitot, self.thrust_n = setup.pitot, setup.thrust_n
         self.world: World | None = None   # the bench's, for measurements = "truth"
         self.digital_inputs: dict[str, int] = {}   # "port.bit" -> level, from G lines
         self.rx_total = 0
@@ -172,7 +159,7 @@ class ModelFirmware:
     # -- one fix ---------------------------------------------------------------------------
     def _measurements(self) -> Measurements | None:
         t_s = self.aclk_ticks / ACLK_HZ
-        if self.cfg.model.measurements == "truth":
+        if self.setup.truth:
             if self.world is None:
                 raise RuntimeError("model board: measurements = truth needs the world (attach_world)")
             return dataclasses.replace(truth_measurements(self.world, t_s), thrust_n=self.thrust_n)
@@ -197,8 +184,8 @@ class ModelFirmware:
             cmd = self.computer.fix(m)
             self.commands_rad = (cmd.pitch_rad, cmd.bank_rad)
         pitch, bank = self.commands_rad
-        fw = self.cfg.firmware
-        for ev in command_events(pitch, bank, fw.vmax_v, fw.voffset_v):
+        setup = self.setup
+        for ev in command_events(pitch, bank, setup.dac_vmax_v, setup.dac_voffset_v):
             if ev[0] == "P":
                 if ev[1] != self.p5out:
                     self.p5out = ev[1]
@@ -206,7 +193,7 @@ class ModelFirmware:
             else:
                 self._out_lines.append(b"D %02x %02x\n" % (ev[1], ev[2]))
         self._tx += encode_record(self.gga, self.vtg, self.volts, math.degrees(pitch), math.degrees(bank),
-                                  fw.framing)
+                                  setup.framing)
 
 
 class ModelBoard(BoardHandle):

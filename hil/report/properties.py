@@ -22,7 +22,7 @@ PROPERTIES_JSON = "properties.json"
 FIRMWARE_BUILD_ENV = "HIL_FIRMWARE_BUILD"
 
 
-def firmware_build(cfg) -> str:
+def firmware_build(cfg, board_kind: str) -> str:
     """The firmware build's name: ``$HIL_FIRMWARE_BUILD``, else for a board the host
     builds (emulated) ``emulated-`` and the first 16 hex digits of the SHA-256 of its
     build constants, for a native board its build's name (``native-`` and the first 12 of
@@ -30,9 +30,9 @@ def firmware_build(cfg) -> str:
     given = os.environ.get(FIRMWARE_BUILD_ENV, "").strip()
     if given:
         return given
-    if cfg.board.kind == "serial":
+    if board_kind == "serial":
         return "unknown"
-    if cfg.board.kind == "native":
+    if board_kind == "native":
         from hil.firmware_build import build_firmware
         return build_firmware(cfg.board).name      # built already for the run: remembered
     from hil.compose import firmware_build_json
@@ -65,14 +65,11 @@ def run_identity(cfg, scenario_file: str | None = None) -> dict:
     """The identifying settings of a run, as ``properties.json`` holds them: what was
     flown, the conditions it was flown in (start, wind, noise) and the differences from
     the configuration file."""
-    b, sc = cfg.board, cfg.scenario
-    return {"config": str(cfg.source or ""), "scenario_file": scenario_file, "scenario": sc.name,
-            "seed": sc.seed, "duration_s": sc.duration_s,
-            "firmware_build": firmware_build(cfg), "board": b.kind,
-            "uart0": b.uart0 or None, "io": b.io or None, "baud": b.baud,
-            "start_utc": f"{sc.start_date}T{sc.start_utc}Z", "ground_alt_msl_m": sc.ground_alt_msl_m,
-            "wind_ned_mps": [cfg.wind.north_mps, cfg.wind.east_mps, cfg.wind.down_mps],
-            "gps_pos_noise_m": cfg.gps.pos_noise_m, "ir_noise_v": cfg.ir.noise_v,
+    from hil.compose import run_settings
+    settings = run_settings(cfg)
+    head = {k: settings.pop(k) for k in ("scenario", "seed", "duration_s")}
+    return {"config": str(cfg.source or ""), "scenario_file": scenario_file, **head,
+            "firmware_build": firmware_build(cfg, settings["board"]), **settings,
             "config_changes": config_changes(cfg)}
 
 
