@@ -241,6 +241,33 @@ def _param(raw: Any, i: int, mode: str, w: _Where) -> Param:
                  low=low, high=high, integer=integer)
 
 
+def _settings(sw: dict, path: Path, w: _Where) -> tuple:
+    """``[sweep]`` name, mode, seed, runs and set, checked."""
+    name = sw.get("name", path.stem)
+    if not isinstance(name, str) or not name:
+        raise w.error("[sweep] name", f"expected a non-empty string, got {name!r}")
+    if not _PLAIN_NAME.fullmatch(name):
+        # The name becomes a directory under runs/: "x/../../escaped" would write elsewhere.
+        raise w.error("[sweep] name", f"expected a plain name (letters, digits, '.', '-', '_'; not "
+                      f"starting with '.'; at most 100 characters), got {name[:120]!r}")
+    mode = sw.get("mode", "grid")
+    if mode not in MODES:
+        raise w.error("[sweep] mode", f"expected one of {', '.join(MODES)}, got {mode!r}" + _suggest(str(mode), MODES))
+    seed = sw.get("seed", 0)
+    if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
+        raise w.error("[sweep] seed", f"expected a whole number >= 0, got {seed!r}")
+    runs = sw.get("runs", 0)
+    if mode == "random":
+        if not isinstance(runs, int) or isinstance(runs, bool) or not 1 <= runs <= MAX_RUNS:
+            raise w.error("[sweep] runs", f"random mode: expected a whole number 1..{MAX_RUNS}, got {runs!r}")
+    elif "runs" in sw:
+        raise w.error("[sweep] runs", f"only for random mode (a {mode} sweep's size follows from its values)")
+    fixed = sw.get("set", [])
+    if not isinstance(fixed, list) or not all(isinstance(s, str) and "=" in s for s in fixed):
+        raise w.error("[sweep] set", 'expected an array of "SECTION.KEY=VALUE" strings')
+    return name, mode, seed, runs, fixed
+
+
 def load_sweep(path: str | Path) -> SweepSpec:
     """Read and check a sweep file (its structure; :func:`validate` checks the values).
 
@@ -274,28 +301,7 @@ def load_sweep(path: str | Path) -> SweepSpec:
     if not isinstance(sw, dict):
         raise w.error("[sweep]", "missing: expected a [sweep] table with name, mode and [[sweep.param]]")
     _unknown(sw, _SWEEP_KEYS, "[sweep]", w)
-    name = sw.get("name", path.stem)
-    if not isinstance(name, str) or not name:
-        raise w.error("[sweep] name", f"expected a non-empty string, got {name!r}")
-    if not _PLAIN_NAME.fullmatch(name):
-        # The name becomes a directory under runs/: "x/../../escaped" would write elsewhere.
-        raise w.error("[sweep] name", f"expected a plain name (letters, digits, '.', '-', '_'; not "
-                      f"starting with '.'; at most 100 characters), got {name[:120]!r}")
-    mode = sw.get("mode", "grid")
-    if mode not in MODES:
-        raise w.error("[sweep] mode", f"expected one of {', '.join(MODES)}, got {mode!r}" + _suggest(str(mode), MODES))
-    seed = sw.get("seed", 0)
-    if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
-        raise w.error("[sweep] seed", f"expected a whole number >= 0, got {seed!r}")
-    runs = sw.get("runs", 0)
-    if mode == "random":
-        if not isinstance(runs, int) or isinstance(runs, bool) or not 1 <= runs <= MAX_RUNS:
-            raise w.error("[sweep] runs", f"random mode: expected a whole number 1..{MAX_RUNS}, got {runs!r}")
-    elif "runs" in sw:
-        raise w.error("[sweep] runs", f"only for random mode (a {mode} sweep's size follows from its values)")
-    fixed = sw.get("set", [])
-    if not isinstance(fixed, list) or not all(isinstance(s, str) and "=" in s for s in fixed):
-        raise w.error("[sweep] set", 'expected an array of "SECTION.KEY=VALUE" strings')
+    name, mode, seed, runs, fixed = _settings(sw, path, w)
     raw_params = sw.get("param", [])
     if not isinstance(raw_params, list) or not raw_params:
         raise w.error("[[sweep.param]]", "expected at least one [[sweep.param]] table")
@@ -358,7 +364,7 @@ def validate(spec: SweepSpec, runs: list[RunSpec]) -> None:
         Naming the sweep file, the ``[[sweep.param]]`` (or ``[sweep] set``) and the value,
         with the configuration model's own message.
     """
-    from hil.config import ConfigError, load_config, set_layer
+    from hil.config import ConfigError, build_config, read_layer, set_layer
     first_of: dict[str, RunSpec] = {}
     for run in runs:
         twin = first_of.setdefault(run.run_id, run)
@@ -369,10 +375,11 @@ def validate(spec: SweepSpec, runs: list[RunSpec]) -> None:
             raise SweepError(f"{spec.path}: runs {twin.index} and {run.index} are the same run ({same}): "
                              "expected every run to differ in a swept value")
     try:
+        base = read_layer(spec.base)        # read once for every run
         fixed = [set_layer(text, f"{spec.path}: [sweep] set", "sweep") for text in spec.fixed]
-        load_config(spec.base, fixed)
+        build_config(base, fixed)
         for run in runs:
-            load_config(spec.base, [*fixed, *_run_layers(spec, run)])
+            build_config(base, [*fixed, *_run_layers(spec, run)])
     except ConfigError as exc:
         # Every layer of a sweep names the sweep file; the base file alone names itself.
         raise SweepError(str(exc) if exc.layer is not None else f"{spec.path}: base: {exc}") from None
