@@ -103,22 +103,23 @@ def test_a_bad_value_of_a_scenario_names_the_scenario_alone(bench, tmp_path):
     assert exc.layer.kind == "scenario"
 
 
-def test_a_bad_swept_value_names_the_sweep_file_and_its_param(bench, tmp_path):
-    sweep = scenario(tmp_path, f'base = "{bench}"\n[sweep]\n[[sweep.param]]\nkey = "wind.north_mps"\n'
-                               "values = [2.0, 99]\n", "sweep.toml")
+def sweep_refusal(bench: Path, tmp_path, body: str) -> tuple[Path, str]:
+    sweep = scenario(tmp_path, f'base = "{bench}"\n[sweep]\n{body}', "sweep.toml")
     spec = load_sweep(sweep)
     with pytest.raises(SweepError) as err:
         validate(spec, expand(spec))
-    assert str(err.value) == f'{sweep}: [[sweep.param]] #1 (key = "wind.north_mps"), value 99: [wind] north_mps: {WIND}'
+    return sweep, str(err.value)
+
+
+def test_a_bad_swept_value_names_the_sweep_file_and_its_param(bench, tmp_path):
+    sweep, msg = sweep_refusal(bench, tmp_path, '[[sweep.param]]\nkey = "wind.north_mps"\nvalues = [2.0, 99]\n')
+    assert msg == f'{sweep}: [[sweep.param]] #1 (key = "wind.north_mps"), value 99: [wind] north_mps: {WIND}'
 
 
 def test_a_bad_sweep_set_names_the_sweep_file(bench, tmp_path):
-    sweep = scenario(tmp_path, f'base = "{bench}"\n[sweep]\nset = ["wind.north_mps=99"]\n[[sweep.param]]\n'
-                               'key = "wind.east_mps"\nvalues = [2.0]\n', "sweep.toml")
-    spec = load_sweep(sweep)
-    with pytest.raises(SweepError) as err:
-        validate(spec, expand(spec))
-    assert str(err.value) == f"{sweep}: [sweep] set wind.north_mps=99: [wind] north_mps: {WIND}"
+    sweep, msg = sweep_refusal(bench, tmp_path, 'set = ["wind.north_mps=99"]\n[[sweep.param]]\n'
+                                                'key = "wind.east_mps"\nvalues = [2.0]\n')
+    assert msg == f"{sweep}: [sweep] set wind.north_mps=99: [wind] north_mps: {WIND}"
 
 
 def test_a_check_across_keys_names_the_layer_of_either_key(bench, tmp_path):
