@@ -32,11 +32,16 @@ from hil.earth import LocalFrame
 from hil.envelope import EnvelopeMonitor
 from hil.link import LinkError
 from hil.link import io_protocol as iop
+from hil.loop.analog import AnalogSource
+from hil.loop.epochs import EpochSource
 from hil.loop.gps import GpsSource
 from hil.loop.pacing import LockStep, RealTime
+from hil.loop.pilot import PilotSource
 from hil.loop.recorder import EpochRecorder, EpochRows, EpochState, StatesLog
-from hil.loop.schedule import AtStep, AtTick, Every, Schedule, Steps, flight_steps
-from hil.pilot import PILOT_PIN, pilot_session
+from hil.loop.schedule import Schedule, Source, Steps, Stop, flight_steps
+from hil.loop.states import StatesSource
+from hil.loop.uart import UartSource
+from hil.pilot import pilot_session
 from hil.report.summary import FlightResult, build_summary
 from hil.report.writer import EpochRow
 from hil.sensors.gps import ACLK_HZ
@@ -91,9 +96,16 @@ class Bench:
         # Without an io link the loop closes through the telemetry record's commands.
         by_telemetry = source == "telemetry" or (source == "auto" and not has_io)
         self.commands = TelemetryCommands(self.world, *dac_v) if by_telemetry else None
+        self.epochs = EpochSource(self.steps.steps_per_s, self.recorder, faults, self.world, self.interim_summary,
+                                  cfg.board.no_telemetry_timeout_epochs, self._epoch_done)
         self.pacing: LockStep | RealTime | None = None
+        self.schedule: Schedule | None = None
         self.sim_ticks = 0
         self.error: str | None = None
+
+    def _epoch_done(self, epochs_done: int) -> None:
+        if self.progress is not None:
+            self.progress(epochs_done, self.n_epochs)
 
     # What the runner and hooks called after each epoch read (hil/groundstation/session.py).
     @property
@@ -122,19 +134,20 @@ class Bench:
         """ACLK tick of physics step boundary ``k`` (:meth:`hil.loop.schedule.StepClock.tick`)."""
         return self.steps.clock.tick(k)
 
-    def _schedule(self, pacing) -> Schedule:
-        """The run's sources and when each is next due (hil/loop/schedule.py)."""
-        steps, faults, pilot = self.steps, self.faults, self.pilot
-        clock, sps = steps.clock, steps.steps_per_s
-        active: list = [Every(sps), AtTick(lambda k: pacing.wire.next_run_tick(), clock)]
-        resets = faults.resets
-        if resets is not None:
-            active.append(AtStep(lambda k: _step_of(resets.next_s(), sps)))
-        if pilot is not None:
-            active.append(AtTick(lambda k: pilot.next_tick(clock.tick(k), k / sps), clock))
-        passive = [Every(steps.v_period), Every(steps.state_period)]
-        return Schedule(steps.total, active, passive,
-                        all_active=lambda: pilot is not None or (resets is not None and resets.next_s() is not None))
+    def sources(self, pacing) -> list[Source]:
+        """The run's host sources, in the order they act at a boundary (each says when it
+        is next due and what it does then: hil/loop/)."""
+        steps, world = self.steps, self.world
+        uart = UartSource(pacing, steps.clock, self.faults.wire, self.writer)
+        self.gps.attach(world, self.writer, self.recorder, pacing)
+        out: list[Source] = [self.epochs, self.gps]
+        if self.pilot is not None:
+            out.append(PilotSource(self.pilot, world, uart, steps.clock))
+        out += [uart, AnalogSource(steps.v_period, world)]
+        if self.faults.resets is not None:
+            out.append(self.faults.resets)
+        out.append(StatesSource(steps.state_period, self.recorder.states))
+        return out
 
     def run(self) -> FlightResult:
         """Fly the scenario; returns what it produced (the summary is also written to
@@ -145,7 +158,8 @@ class Bench:
         pacing = self.pacing = (LockStep(board, baud, write_ahead=not self.faults.alters_rx) if board.lockstep
                                 else RealTime(board, baud, self.clock, wall_start))
         total, dt_s = self.steps.total, 1.0 / self.steps.steps_per_s
-        schedule = self._schedule(pacing)
+        sources = self.sources(pacing)
+        schedule = self.schedule = Schedule(total, sources)
         # Stepping several physics steps in one call is exact only while nothing in
         # between needs the host: a lock-step board, no per-step wind or GPS history.
         batch = pacing.batch and self.faults.wind is None and not self.gps.observes
@@ -153,21 +167,21 @@ class Bench:
         writer.begin_track(_utc_start(sc.start_date, sc.start_utc), self.recorder.waypoints()[1],
                            sc.name or writer.run_dir.name)
         try:
-            self._apply_faults(0.0, EpochState(-1, 0.0))
-            if self.pilot is not None:
-                # The F2012's line is on the pin before the first fix.
-                pacing.send([iop.digital_line(*PILOT_PIN, self.pilot.boot_level())], urgent=False)
+            self.faults.begin_epoch(0.0, self.world)
+            boot_lines = [line for source in sources for line in source.boot_lines()]
+            if boot_lines:
+                pacing.send(boot_lines, urgent=False)
             got = pacing.boot(self.world.adc_voltages(), self.cfg.board.boot_s)
             if got is not None:
                 self.absorb(got)
             k = 0
             while k < total:
-                sync = self._stop(k)                                   # 1.-3.
+                sync = self._stop(k)                                   # fire what is due
                 # Nothing is due before ``end`` but the passive ``stops``; a step whose
                 # barrier is awaited ends at the next boundary (its answer acts there).
                 end, stops = schedule.stretch(k) if batch and sync is None else (k + 1, [])
-                k, crashed = self._fly(k, end, stops)                 # 4.
-                got = pacing.answer(sync, self._flush_logs, k * dt_s)  # 5.
+                k, crashed = self._fly(k, end, stops)                 # integrate
+                got = pacing.answer(sync, self._flush_logs, k * dt_s)  # the board's answer
                 if got is not None:
                     # Commands from this barrier act from the next boundary on. While
                     # the board works on it, the last epoch's logs are written.
@@ -177,7 +191,7 @@ class Bench:
             self.sim_ticks = writer.io_tick = self.boundary_tick(min(k, total))
             self.absorb(pacing.finish(self.sim_ticks))
             if self.recorder.epoch is not None:
-                self._end_epoch()
+                self.epochs.end()
         except (BoardFailure, LinkError) as exc:
             self.error = self._failure(exc)
             raise
@@ -192,89 +206,16 @@ class Bench:
         return self.result(complete=True)
 
     def _stop(self, k: int) -> int | None:
-        """At boundary ``k``, do what is due: the GPS epoch, the hand-over, the states
-        row. Returns the barrier to wait for after the step, or None."""
-        steps = self.steps
-        b = self.boundary_tick(k)
-        t_s = k / steps.steps_per_s
-        self.sim_ticks = self.writer.io_tick = b
-        if k % steps.steps_per_s == 0:
-            self._begin_epoch(k, b, t_s)
-        sync = self._hand_over(k, b, t_s)
-        if k % steps.state_period == 0:
-            self.recorder.states.add(t_s)
-        return sync
+        """At boundary ``k``, fire what is due. Returns the barrier to wait for after the
+        step, or None."""
+        assert self.schedule is not None        # set by run()
+        b = self.sim_ticks = self.writer.io_tick = self.steps.clock.tick(k)
+        return self.schedule.fire(Stop(k, b, k / self.steps.steps_per_s, self.pacing, self._announce))
 
-    # -- 1. the GPS epoch --------------------------------------------------------------------
-    def _begin_epoch(self, k: int, b: int, t_s: float) -> None:
-        """End the last epoch's row, set this epoch's faults, make the fix and queue its
-        bytes on the wire from tick ``b`` (boundary ``k``)."""
-        pacing = self.pacing
-        assert pacing is not None       # set by run()
-        rec = self.recorder
-        if rec.epoch is not None:
-            self._end_epoch()
-        epoch = rec.epoch = EpochState(rec.epochs_done, t_s)
-        self._apply_faults(t_s, epoch)
-        world = self.world
-        s = world.state
-        gps_epoch, data, ticks = self.gps.fix(k // self.steps.steps_per_s, b, t_s, world)
-        epoch.gps = gps_epoch
-        epoch.fix_sent = bool(gps_epoch.sentences) and gps_epoch.fix_valid
-        for sentence in gps_epoch.sentences:
-            self.writer.nmea(sentence)
-        rec.rows.monitor.update(t_s, s[0], s[1])
-        epoch.truth = rec.rows.truth_at_fix()
-        pacing.fix_made(data, b, ticks)
-
-    # -- 2. what the board is due --------------------------------------------------------------
-    def _hand_over(self, k: int, b: int, t_s: float) -> int | None:
-        """Give the board what is due at boundary ``k`` (tick ``b``): the uart0 bytes that
-        have arrived, the analog voltages, a reset. Returns the barrier to wait for after
-        the step, or None."""
-        pacing, faults = self.pacing, self.faults
-        assert pacing is not None       # set by run()
-        wire = pacing.wire
-        lines: list = []
-        sync = last = None
-        await_last = urgent = False
-        # The F2012's line edges due by now go to the board at their own ticks, between
-        # the uart0 bytes before and after them, each with a barrier (hil/pilot).
-        edges = self.pilot.hand_over(b, t_s, self.world) if self.pilot is not None else ()
-        due: list = [(e.tick - 1, e) for e in edges]
-        due.append((b, None))
-        for until, edge in due:
-            for start, end in pacing.due_runs(until):
-                data = wire.data[start:end]
-                if faults.wire is not None:
-                    data = faults.wire.to_board(t_s, data)
-                self.writer.uart0_rx(data)
-                last = pacing.hand_run(data, wire.ticks[end - 1], lines)
-                # A sentence's end goes out at once, so that the board works on it while
-                # we integrate; the few bytes after a fix's last '*' (its checksum) may wait.
-                urgent = urgent or wire.data[end - 1] == 0x2A
-                if wire.completes_fix(end):
-                    # The fix's last sentence is complete: wait for what the board makes
-                    # of it. Other barriers are acknowledged in passing.
-                    sync = last
-            if edge is not None:
-                # The board's answer to the edge (the override's DAC writes) acts from
-                # the next boundary, as a fix's does: wait for the last barrier sent.
-                last = pacing.hand_lines(edge.tick, lines, [iop.digital_line(*PILOT_PIN, edge.level)],
-                                         barrier=True)
-                await_last = urgent = True
-        new = []
-        if k % self.steps.v_period == 0:
-            new.append(iop.voltages_line(*self.world.adc_voltages()))
-        if faults.resets is not None and faults.resets.due((k + 1) / self.steps.steps_per_s):
-            new.append(iop.RESET_LINE)
-            if self.recorder.epoch is not None:
-                self.recorder.epoch.faults.append("board_reset")
-        if new:
-            pacing.hand_lines(b, lines, new)
-        if lines:
-            pacing.send(lines, urgent)
-        return last if await_last else sync
+    def _announce(self, name: str) -> None:
+        """A fault names itself in the epoch's ``faults`` column as it acts."""
+        if self.recorder.epoch is not None:
+            self.recorder.epoch.faults.append(name)
 
     # -- 3. the logs ------------------------------------------------------------------------------
     def _flush_logs(self) -> None:
@@ -396,26 +337,6 @@ class Bench:
                 if self.commands is not None:
                     self.commands.apply(rec)
 
-    # -- faults ------------------------------------------------------------------------------
-    def _apply_faults(self, t_s: float, epoch: EpochState) -> None:
-        """Set this epoch's IR faults (windows act at 1 s resolution) and name the faults
-        acting in it; the receiver's are set by its wrapper as it makes the fix."""
-        if self.faults.ir is not None:
-            self.faults.ir.apply(t_s, self.world)
-        epoch.faults.extend(self.faults.active(t_s))
-
-    # -- the epoch's row -----------------------------------------------------------------------
-    def _end_epoch(self) -> None:
-        """The epoch's row; a board silent for too many fixes ends the run."""
-        assert self.recorder.epoch is not None     # an epoch has begun
-        index = self.recorder.epoch.index
-        self.recorder.end_epoch(self.interim_summary)
-        silent = self.recorder.downlink.silent_fixes
-        if silent >= self.cfg.board.no_telemetry_timeout_epochs:
-            raise BoardFailure(f"no telemetry record for {silent} fixes in a row")
-        if self.progress is not None:
-            self.progress(index + 1, self.n_epochs)
-
     # -- the result ----------------------------------------------------------------------------
     def result(self, complete: bool) -> FlightResult:
         """What the flight has produced so far (``complete``: it reached its end)."""
@@ -467,8 +388,3 @@ class TelemetryCommands:
 
 def _utc_start(start_date: str, start_utc: str) -> datetime.datetime:
     return datetime.datetime.fromisoformat(f"{start_date}T{start_utc}")
-
-
-def _step_of(t_s: float | None, steps_per_s: int) -> int | None:
-    """The step in which ``t_s`` falls (None for None)."""
-    return None if t_s is None else int(t_s * steps_per_s)

@@ -22,6 +22,9 @@ import math
 
 import numpy as np
 
+from hil.link import io_protocol as iop
+from hil.loop.schedule import AtStep, Source, Stop
+
 _PAIR_INDEX = {"roll": 0, "pitch": 1, "vertical": 2}
 
 
@@ -226,12 +229,36 @@ class WindFaults:
         return (n, e, d)
 
 
-class BoardResets:
-    """Resets of the board at their times."""
+class BoardResets(Source):
+    """Resets of the board at their times: a source of its own, due in the step in
+    which the next reset falls (a reset line at the boundary before it).
 
-    def __init__(self, f):
+    Parameters
+    ----------
+    f : hil.config.FaultsConfig
+    steps_per_s : int
+        Physics steps per second.
+    """
+
+    def __init__(self, f, steps_per_s: int = 100):
         self._times = [w.t_s for w in f.board_reset]
         self._done: set = set()
+        self.steps_per_s = steps_per_s
+        self.when = AtStep(lambda k: self._next_step())
+
+    def _next_step(self) -> int | None:
+        t_s = self.next_s()
+        return None if t_s is None else int(t_s * self.steps_per_s)
+
+    def stops_every(self) -> bool:
+        """A reset still to come is looked for at every stop."""
+        return self.next_s() is not None
+
+    def fire(self, stop: Stop) -> None:
+        """The reset line, for a reset due before the next boundary; named in the epoch."""
+        if self.due((stop.k + 1) / self.steps_per_s):
+            stop.add_lines(stop.tick, [iop.RESET_LINE])
+            stop.announce("board_reset")
 
     def due(self, until_s: float) -> bool:
         """True once for each reset scheduled before ``until_s`` (s)."""
@@ -261,10 +288,12 @@ class FaultPlan:
         ``[ir] noise_v``.
     wind_ned_mps : tuple
         The steady wind (m/s, NED) the wind faults add to.
+    steps_per_s : int
+        Physics steps per second (when a reset falls).
     """
 
     def __init__(self, faults=None, seed: int = 0, ir_noise_v: float = 0.0,
-                 wind_ned_mps: tuple = (0.0, 0.0, 0.0)):
+                 wind_ned_mps: tuple = (0.0, 0.0, 0.0), steps_per_s: int = 100):
         self.cfg = faults
         self.injected: list[dict] = [] if faults is None else faults.schedule()
         on = faults is not None
@@ -272,7 +301,7 @@ class FaultPlan:
         self.ir = IrFaults(faults, ir_noise_v) if on else None
         wind = WindFaults(faults, wind_ned_mps) if on else None
         self.wind = wind if wind is not None and wind.varies else None
-        self.resets = BoardResets(faults) if on and faults.board_reset else None
+        self.resets = BoardResets(faults, steps_per_s) if on and faults.board_reset else None
 
     @classmethod
     def none(cls) -> "FaultPlan":
@@ -282,7 +311,7 @@ class FaultPlan:
     def from_config(cls, cfg) -> "FaultPlan":
         from hil.compose import wind_ned_mps
         return cls(cfg.faults if cfg.faults.any() else None, cfg.scenario.seed, cfg.ir.noise_v,
-                   wind_ned_mps(cfg))
+                   wind_ned_mps(cfg), round(1.0 / cfg.scenario.dt_s))
 
     def receiver(self, receiver):
         """``receiver`` with its faults (itself when the run has none)."""
@@ -292,6 +321,13 @@ class FaultPlan:
     def alters_rx(self) -> bool:
         """True if any fault changes the bytes on their way into the board."""
         return self.wire is not None and self.wire.alters_rx
+
+    def begin_epoch(self, t_s: float, world) -> list[str]:
+        """At an epoch's start: set the IR pairs' faults of ``world`` (windows act at 1 s
+        resolution); the names of the faults acting in the epoch."""
+        if self.ir is not None:
+            self.ir.apply(t_s, world)
+        return self.active(t_s)
 
     def active(self, t_s: float) -> list[str]:
         """Names of the faults acting at ``t_s``, for the epochs.csv ``faults`` column."""

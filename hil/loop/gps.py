@@ -3,11 +3,12 @@ burst of a recorded log, as the bytes that go onto the uart0 wire."""
 from __future__ import annotations
 
 from hil.compose import gps_config
+from hil.loop.schedule import EverySource, Stop
 from hil.sensors.gps import GpsReceiver
 
 
-class GpsSource:
-    """The run's GPS.
+class GpsSource(EverySource):
+    """The run's GPS: due on each whole second.
 
     Parameters
     ----------
@@ -18,6 +19,7 @@ class GpsSource:
     """
 
     def __init__(self, cfg, frame, faults):
+        super().__init__(round(1.0 / cfg.scenario.dt_s))
         self.receiver = faults.receiver(GpsReceiver(gps_config(cfg), frame, seed=cfg.scenario.seed))
         #: The receiver needs the truth of every step (its fix is older than its epoch).
         self.observes = cfg.gps.latency_s > 0 or bool(cfg.faults.gps_latency)
@@ -43,3 +45,22 @@ class GpsSource:
         """The truth at ``t_s``, for a receiver whose fixes are older than their epoch."""
         s, out = world.state, world.outputs()
         self.receiver.observe(t_s, s[0], s[1], s[2], out.vn_mps, out.ve_mps, out.vd_mps)
+
+    def attach(self, world, writer, recorder, pacing) -> None:
+        """What the fix is made from and goes to: the world's truth, the NMEA log, the
+        epoch's row, the wire (:meth:`hil.loop.pacing.LockStep.fix_made`)."""
+        self.world, self.writer, self.recorder, self.pacing = world, writer, recorder, pacing
+
+    def fire(self, stop: Stop) -> None:
+        """Make the fix of this second and queue its bytes on the wire from the boundary."""
+        world, rec = self.world, self.recorder
+        epoch = rec.epoch
+        gps_epoch, data, ticks = self.fix(stop.k // self.period_steps, stop.tick, stop.t_s, world)
+        epoch.gps = gps_epoch
+        epoch.fix_sent = bool(gps_epoch.sentences) and gps_epoch.fix_valid
+        for sentence in gps_epoch.sentences:
+            self.writer.nmea(sentence)
+        s = world.state
+        rec.rows.monitor.update(stop.t_s, s[0], s[1])
+        epoch.truth = rec.rows.truth_at_fix()
+        self.pacing.fix_made(data, stop.tick, ticks)

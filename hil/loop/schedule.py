@@ -90,9 +90,6 @@ class Every:
     """A source due every ``period_steps`` boundaries (from boundary 0)."""
     period_steps: int
 
-    def due(self, k: int) -> bool:
-        return k % self.period_steps == 0
-
     def next_step(self, k: int) -> int:
         """The first boundary after ``k`` at which it is due."""
         return (k // self.period_steps + 1) * self.period_steps
@@ -120,6 +117,97 @@ class AtStep:
         return None if step is None else max(k + 1, step)
 
 
+class Source:
+    """A host source: when it is next due (:attr:`when`) and what it does then (:meth:`fire`).
+
+    A subclass sets ``when`` (an :class:`Every`, :class:`AtTick` or :class:`AtStep`) and
+    ``active`` (False: it only reads the state, so the airframe is integrated through
+    its boundaries in one kernel call, which stops there for it). The loop fires, at
+    each boundary it stops at, every source whose :meth:`is_due` says so, in the order the
+    sources were registered. A new source is a subclass in a module of its own,
+    registered in :meth:`hil.bench.Bench.sources`.
+    """
+
+    when: "Every | AtTick | AtStep"
+    active = True
+
+    def is_due(self, k: int) -> bool:
+        """True when the source acts at boundary ``k`` (default: at every stop, where it
+        looks for itself whether something has come due by then)."""
+        return True
+
+    def fire(self, stop: "Stop") -> None:
+        """Do what is due at ``stop``."""
+        raise NotImplementedError
+
+    def boot_lines(self) -> list:
+        """io lines the board gets before its boot (default: none)."""
+        return []
+
+    def stops_every(self) -> bool:
+        """True while every stop must be a full one (the source acts at every boundary
+        the loop stops at, so no passive stop may be skipped through)."""
+        return False
+
+
+class EverySource(Source):
+    """A source due every ``period_steps`` boundaries."""
+
+    def __init__(self, period_steps: int):
+        self.when = Every(period_steps)
+        self.period_steps = period_steps
+
+    def is_due(self, k: int) -> bool:
+        return k % self.period_steps == 0
+
+
+class Stop:
+    """What the sources due at one boundary hand the board: io lines gathered into one
+    write, and the barrier the loop then waits for.
+
+    Parameters
+    ----------
+    k, tick, t_s : int, int, float
+        The boundary, its ACLK tick and its time (s).
+    pacing : hil.loop.pacing.LockStep or hil.loop.pacing.RealTime
+    announce : callable
+        ``announce(name)`` names a fault acting now in the epoch's ``faults`` column.
+    """
+
+    def __init__(self, k: int, tick: int, t_s: float, pacing, announce: Callable[[str], None]):
+        self.k, self.tick, self.t_s = k, tick, t_s
+        self.pacing, self.announce = pacing, announce
+        self.lines: list = []
+        self.sync: int | None = None     # the barrier of the run completing a fix
+        self.last: int | None = None     # the last barrier set
+        self.await_last = False          # wait for the last barrier, not the fix's
+        self.urgent = False              # the lines go now, not with the next write
+
+    def run(self, data: bytes, end_tick: int, ends_sentence: bool, completes_fix: bool) -> None:
+        """A run of uart0 bytes that has arrived by ``end_tick``: its barrier is the one
+        to wait for when it completes a fix (others are acknowledged in passing)."""
+        self.last = self.pacing.hand_run(data, end_tick, self.lines)
+        # A sentence's end goes out at once, so that the board works on it while the
+        # loop integrates; the few bytes after a fix's last '*' (its checksum) may wait.
+        self.urgent = self.urgent or ends_sentence
+        if completes_fix:
+            self.sync = self.last
+
+    def add_lines(self, tick: int, new: list, awaited: bool = False) -> None:
+        """io lines acting at ``tick``; ``awaited``: the board's answer to them acts from
+        the next boundary, so the loop waits for a barrier after them."""
+        last = self.pacing.hand_lines(tick, self.lines, new, barrier=awaited)
+        if awaited:
+            self.last, self.await_last = last, True
+            self.urgent = True
+
+    def send(self) -> int | None:
+        """Write the lines gathered; the barrier to wait for after the step, or None."""
+        if self.lines:
+            self.pacing.send(self.lines, self.urgent)
+        return self.last if self.await_last else self.sync
+
+
 class Schedule:
     """The sources of one run and the stretches they leave the airframe.
 
@@ -127,31 +215,36 @@ class Schedule:
     ----------
     total_steps : int
         The flight's last boundary.
-    active : list
-        Sources with ``next_step(k)`` whose action may change what the airframe feels.
-    passive : list of Every
-        Sources that only read the state at their boundaries.
-    all_active : callable
-        ``all_active()`` True while every stop must be a full one (see the module docstring).
+    sources : list of Source
+        In the order they act at a boundary.
     """
 
-    def __init__(self, total_steps: int, active: list, passive: list, all_active: Callable[[], bool]):
+    def __init__(self, total_steps: int, sources: list):
         self.total_steps = total_steps
-        self.active, self.passive = active, passive
-        self.all_active = all_active
+        self.sources = sources
+        self.active = [s.when for s in sources if s.active]
+        self.passive = [s.when for s in sources if not s.active]
 
-    def _next(self, sources: list, k: int) -> int:
-        """The first boundary after ``k`` at which one of ``sources`` is due (at most the end)."""
+    def fire(self, stop: Stop) -> int | None:
+        """Fire what is due at ``stop``; the barrier to wait for after the step, or None."""
+        k = stop.k
+        for source in self.sources:
+            if source.is_due(k):
+                source.fire(stop)
+        return stop.send()
+
+    def _next(self, whens: list, k: int) -> int:
+        """The first boundary after ``k`` at which one of ``whens`` is due (at most the end)."""
         nxt = self.total_steps
-        for source in sources:
-            step = source.next_step(k)
+        for when in whens:
+            step = when.next_step(k)
             if step is not None and step < nxt:
                 nxt = step
         return nxt
 
     def stretch(self, k: int) -> tuple[int, list[int]]:
         """From boundary ``k``: the boundary to integrate to, and the passive stops before it."""
-        if self.all_active():
+        if any(s.stops_every() for s in self.sources):
             return self._next(self.active + self.passive, k), []
         end = self._next(self.active, k)
         stops: set[int] = set()
