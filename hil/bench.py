@@ -27,7 +27,7 @@ import time
 import numpy as np
 
 from hil.boards import BoardFailure, BoardHandle, Collected
-from hil.compose import envelope_limits, waypoint_monitor
+from hil.compose import envelope_limits, pilot_session, waypoint_monitor
 from hil.earth import LocalFrame
 from hil.envelope import EnvelopeMonitor
 from hil.link import LinkError
@@ -41,7 +41,6 @@ from hil.loop.recorder import EpochRecorder, EpochRows, EpochState, StatesLog
 from hil.loop.schedule import Schedule, Source, Steps, Stop, flight_steps
 from hil.loop.states import StatesSource
 from hil.loop.uart import UartSource
-from hil.pilot import pilot_session
 from hil.report.summary import FlightResult, build_summary
 from hil.report.writer import EpochRow
 from hil.sensors.gps import ACLK_HZ
@@ -84,7 +83,7 @@ class Bench:
         frame = LocalFrame(sc.origin_lat_deg, sc.origin_lon_deg, 0.0)
         self.gps = GpsSource(cfg, frame, faults)
         # The safety pilot of thesis 7.3 (hil/pilot): None unless the run involves it.
-        self.pilot = pilot_session(cfg, self.world)
+        self.pilot = pilot_session(cfg, math.radians(self.world.trim.theta_deg))
         has_io = board.io is not None
         dac_v = fw.vmax_v, fw.voffset_v
         rows = EpochRows(self.world, waypoint_monitor(cfg), self.pilot, has_io, dac_v, fw.h_d_m)

@@ -67,20 +67,18 @@ def firmware_build_json(cfg) -> str:
 
 
 def gps_config(cfg):
-    """The receiver model's settings from ``[scenario]``, ``[gps]`` and the GPS faults
-    that are windows in the receiver's own model (dropouts, glitches)."""
-    from hil.sensors.gps import Dropout, Glitch, GpsConfig
+    """The receiver model's fault-free settings from ``[scenario]`` and ``[gps]`` (its
+    faults, dropouts and glitches among them, are :class:`hil.faults.FaultyReceiver`'s)."""
+    from hil.sensors.gps import GpsConfig
     from nmea.profiles import PROFILES
-    f, sc, g = cfg.faults, cfg.scenario, cfg.gps
+    sc, g = cfg.scenario, cfg.gps
     profile = PROFILES[g.receiver]
     return GpsConfig(
         start_utc_s=TRANSFORMS["seconds_of_day"](sc.start_utc), start_date=sc.start_date,
         **params(cfg, "gps"),
         # The profile states its own acquisition times; the keys pick which apply.
         ttff_s=0.0 if g.start == "running" else getattr(profile, f"{g.start}_start_s"),
-        reacquisition_s=(profile.reacquisition_s or 0.0) if g.reacquisition else 0.0,
-        dropouts=tuple(Dropout(w.start_s, w.end_s, w.mode) for w in f.gps_dropout),
-        glitches=tuple(Glitch(w.start_s, w.end_s, w.north_m, w.east_m, -w.up_m) for w in f.gps_glitch))
+        reacquisition_s=(profile.reacquisition_s or 0.0) if g.reacquisition else 0.0)
 
 
 def ir_pairs(cfg) -> tuple:
@@ -132,3 +130,20 @@ def envelope_limits(cfg):
     return EnvelopeLimits(alpha_min_deg=a.alpha_min_deg, alpha_max_deg=a.alpha_max_deg, beta_max_deg=a.beta_max_deg,
                           airspeed_min_mps=a.airspeed_min_mps, airspeed_max_mps=a.airspeed_max_mps,
                           ground_alt_msl_m=cfg.scenario.ground_alt_msl_m)
+
+
+def pilot_session(cfg, trim_theta_rad: float):
+    """The run's :class:`~hil.pilot.session.PilotSession`, or None when nothing in the
+    configuration involves the F2012's line: no override windows, no switch glitches,
+    and a build that does not listen to it (the listing's does not). A run without one
+    imports nothing of hil.pilot but its package module.
+
+    Parameters
+    ----------
+    trim_theta_rad : float
+        The trim solution's pitch (rad): where the pilot's sticks start.
+    """
+    if not (cfg.pilot.override or cfg.faults.pilot_switch_glitch or cfg.firmware.override_isr):
+        return None
+    from hil.pilot.session import PilotSession
+    return PilotSession(pilot_setup(cfg), trim_theta_rad)

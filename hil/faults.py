@@ -4,16 +4,18 @@ Each fault kind acts through a wrapper around the component it alters, and only 
 
 * :class:`WireFaults`: the uart0 wire, both ways (loss, bit flips, garbage, cuts);
 * :class:`FaultyReceiver`: the GPS receiver model (latency, noise, sentence sets, time
-  decimals, satellites, time jumps, leap seconds; dropouts and glitches are windows of
-  the receiver model itself, :func:`hil.compose.gps_config`);
+  decimals, satellites, time jumps, leap seconds, dropouts, glitches);
 * :class:`IrFaults`: the IR pairs of the world (bias, Vmax, noise);
 * :class:`WindFaults`: the wind (steps, gusts);
-* :class:`BoardResets`: the board (a reset line at its time).
+* :class:`BoardResets`: the board (a reset line at its time; a loop source of its own);
+* :class:`SwitchGlitches`: the safety pilot's switch channel (its glitches are drawn
+  with the channel's frames, hil/pilot/switch.py; this names them).
 
-:class:`FaultPlan` builds them from the configuration and names the faults acting at a
-time (the epoch's ``faults`` column); every fault that acts is logged in ``injected``
-(summary.json). A new fault kind: its wrapper here (or a field of one), its section in
-hil/config.py and its test.
+Each wrapper owns the ``[faults]`` kinds in its ``KINDS`` and announces those acting at
+a time (:meth:`Announcer.announce`); :class:`FaultPlan` builds the wrappers from the
+configuration and gathers their announcements for the epoch's ``faults`` column; every
+fault that acts is logged in ``injected`` (summary.json). A new fault kind: its wrapper
+here (or a field and a kind of one), its section in the configuration and its test.
 """
 from __future__ import annotations
 
@@ -24,6 +26,7 @@ import numpy as np
 
 from hil.link import io_protocol as iop
 from hil.loop.schedule import AtStep, Source, Stop
+from hil.sensors.gps import Dropout, Glitch
 
 _PAIR_INDEX = {"roll": 0, "pitch": 1, "vertical": 2}
 
@@ -33,7 +36,30 @@ def _inside(w, t_s: float) -> bool:
     return w.start_s <= t_s < end
 
 
-class WireFaults:
+class Announcer:
+    """A wrapper's own faults, as the configuration schedules them
+    (:meth:`hil.config.FaultsConfig.schedule` entries of the kinds in ``KINDS``)."""
+
+    KINDS: tuple[str, ...] = ()
+
+    def __init__(self, f):
+        self.events = [e for e in f.schedule() if e["kind"] in self.KINDS]
+
+    def announce(self, t_s: float) -> list[tuple[float, str]]:
+        """The faults acting in the epoch from ``t_s`` as (start_s, kind), in schedule
+        order: a window while it lasts, an event in the epoch that contains it."""
+        out = []
+        for entry in self.events:
+            start, end = entry["start_s"], entry["end_s"]
+            if start == end:
+                if t_s <= start < t_s + 1.0:
+                    out.append((start, entry["kind"]))
+            elif start <= t_s and (end is None or t_s < end):
+                out.append((start, entry["kind"]))
+        return out
+
+
+class WireFaults(Announcer):
     """The uart0 wire: what reaches the board's RX pin and the ground station.
 
     Parameters
@@ -43,7 +69,11 @@ class WireFaults:
         Each direction draws from its own stream of it.
     """
 
+    KINDS = ("uart_rx_loss_rate", "uart_rx_bitflip_rate", "uart_tx_loss_rate", "uart_tx_bitflip_rate",
+             "uart_garbage", "uart_cut")
+
     def __init__(self, f, seed: int):
+        super().__init__(f)
         self.cfg = f
         self._rng = {"rx": np.random.default_rng([seed, 101]), "tx": np.random.default_rng([seed, 102])}
         self._garbage_done: set = set()
@@ -87,27 +117,41 @@ class WireFaults:
         return self._pass(t_s, data, "tx", f.uart_tx_loss_rate, f.uart_tx_bitflip_rate)
 
 
-class FaultyReceiver:
+class FaultyReceiver(Announcer):
     """The GPS receiver model with the receiver faults of each fix set before it is made.
 
     Parameters
     ----------
-    receiver : hil.sensors.gps.GpsReceiver
-        Its configuration at construction is the fault-free one.
     f : hil.config.FaultsConfig
+    receiver : hil.sensors.gps.GpsReceiver or None
+        Its configuration at construction is the fault-free one; None: given later
+        (:meth:`wrap`).
     """
 
-    def __init__(self, receiver, f):
-        self.receiver, self.cfg = receiver, f
-        self.base = receiver.config
+    KINDS = ("gps_latency", "gps_noise", "gps_sentence_set", "gps_time_decimals", "gps_satellites",
+             "gps_time_jump", "gps_leap_second", "gps_dropout", "gps_glitch")
+
+    def __init__(self, f, receiver=None):
+        super().__init__(f)
+        self.cfg = f
         self._effects: dict = {}    # the fault effects now in force
+        if receiver is not None:
+            self.wrap(receiver)
+
+    def wrap(self, receiver) -> "FaultyReceiver":
+        """Wrap ``receiver`` (its configuration now is the fault-free one)."""
+        self.receiver, self.base = receiver, receiver.config
+        self._effects = {}
+        return self
 
     def effects(self, t_s: float) -> dict:
         """What the receiver does differently for the fix at ``t_s``: keys
         ``extra_latency_s``, ``extra_pos_noise_m``, ``extra_vel_noise_mps``,
         ``sentence_set``, ``time_decimals``, ``num_sats`` and ``hdop``, ``utc_offset_s``
         (time jumps so far), ``leap_second_s`` (the first leap second so far; one is
-        modelled) (absent: normal)."""
+        modelled), ``dropouts`` and ``glitches`` (the receiver model's
+        :class:`~hil.sensors.gps.Dropout` and :class:`~hil.sensors.gps.Glitch` windows
+        in force) (absent: normal)."""
         f = self.cfg
         out = {}
         lat = sum(w.extra_s for w in f.gps_latency if _inside(w, t_s))
@@ -134,6 +178,14 @@ class FaultyReceiver:
         leaps = [w.t_s for w in f.gps_leap_second if w.t_s <= t_s]
         if leaps:
             out["leap_second_s"] = min(leaps)
+        dropouts = tuple(Dropout(w.start_s, w.end_s, w.mode) for w in f.gps_dropout if _inside(w, t_s))
+        if dropouts:
+            out["dropouts"] = dropouts
+        # up_m is up; the receiver's glitch offset is down (dd_m).
+        glitches = tuple(Glitch(w.start_s, w.end_s, w.north_m, w.east_m, -w.up_m) for w in f.gps_glitch
+                         if _inside(w, t_s))
+        if glitches:
+            out["glitches"] = glitches
         return out
 
     def set_time(self, t_s: float) -> None:
@@ -152,7 +204,8 @@ class FaultyReceiver:
             time_decimals=fx.get("time_decimals", gps.time_decimals),
             num_sats=fx.get("num_sats", gps.num_sats), hdop=fx.get("hdop", gps.hdop),
             utc_offset_s=gps.utc_offset_s + fx.get("utc_offset_s", 0.0),
-            leap_second_s=fx.get("leap_second_s", gps.leap_second_s))
+            leap_second_s=fx.get("leap_second_s", gps.leap_second_s),
+            dropouts=gps.dropouts + fx.get("dropouts", ()), glitches=gps.glitches + fx.get("glitches", ()))
 
     def epoch(self, t_s: float, *truth):
         """The fix at ``t_s`` (:meth:`hil.sensors.gps.GpsReceiver.epoch`), made with the
@@ -164,7 +217,7 @@ class FaultyReceiver:
         self.receiver.observe(t_s, *truth)
 
 
-class IrFaults:
+class IrFaults(Announcer):
     """The IR pairs' faults, put into the world for each epoch (1 s resolution).
 
     Parameters
@@ -174,7 +227,10 @@ class IrFaults:
         ``[ir] noise_v``: window noise adds to it in quadrature.
     """
 
+    KINDS = ("ir_bias", "ir_noise", "ir_vmax")
+
     def __init__(self, f, base_noise_v: float):
+        super().__init__(f)
         self.cfg, self.base_noise_v = f, base_noise_v
 
     def bias_v(self, t_s: float) -> list[float]:
@@ -205,10 +261,13 @@ class IrFaults:
                             [math.hypot(base, extra) for extra in self.noise_v(t_s)])
 
 
-class WindFaults:
+class WindFaults(Announcer):
     """Wind steps and gusts on top of the steady wind ``base_ned_mps`` (m/s, NED)."""
 
+    KINDS = ("wind_step", "wind_gust")
+
     def __init__(self, f, base_ned_mps: tuple = (0.0, 0.0, 0.0)):
+        super().__init__(f)
         self.cfg, self.base_ned_mps = f, base_ned_mps
 
     @property
@@ -229,7 +288,7 @@ class WindFaults:
         return (n, e, d)
 
 
-class BoardResets(Source):
+class BoardResets(Announcer, Source):
     """Resets of the board at their times: a source of its own, due in the step in
     which the next reset falls (a reset line at the boundary before it).
 
@@ -240,7 +299,10 @@ class BoardResets(Source):
         Physics steps per second.
     """
 
+    KINDS = ("board_reset",)
+
     def __init__(self, f, steps_per_s: int = 100):
+        super().__init__(f)
         self._times = [w.t_s for w in f.board_reset]
         self._done: set = set()
         self.steps_per_s = steps_per_s
@@ -275,6 +337,12 @@ class BoardResets(Source):
         return min(times) if times else None
 
 
+class SwitchGlitches(Announcer):
+    """The switch channel's glitches (drawn with its frames, hil/pilot/switch.py): named here."""
+
+    KINDS = ("pilot_switch_glitch",)
+
+
 class FaultPlan:
     """The faults of one run: the wrappers of the components they alter (None for a
     kind with nothing configured) and the schedule they were built from.
@@ -299,9 +367,13 @@ class FaultPlan:
         on = faults is not None
         self.wire = WireFaults(faults, seed) if on else None
         self.ir = IrFaults(faults, ir_noise_v) if on else None
+        self.gps = FaultyReceiver(faults) if on else None
         wind = WindFaults(faults, wind_ned_mps) if on else None
         self.wind = wind if wind is not None and wind.varies else None
         self.resets = BoardResets(faults, steps_per_s) if on and faults.board_reset else None
+        #: Every wrapper, each announcing its own faults.
+        self.wrappers: list[Announcer] = [] if not on else [
+            w for w in (self.wire, self.gps, self.ir, wind, self.resets, SwitchGlitches(faults)) if w is not None]
 
     @classmethod
     def none(cls) -> "FaultPlan":
@@ -315,7 +387,7 @@ class FaultPlan:
 
     def receiver(self, receiver):
         """``receiver`` with its faults (itself when the run has none)."""
-        return receiver if self.cfg is None else FaultyReceiver(receiver, self.cfg)
+        return receiver if self.gps is None else self.gps.wrap(receiver)
 
     @property
     def alters_rx(self) -> bool:
@@ -330,14 +402,9 @@ class FaultPlan:
         return self.active(t_s)
 
     def active(self, t_s: float) -> list[str]:
-        """Names of the faults acting at ``t_s``, for the epochs.csv ``faults`` column."""
-        names = []
-        for entry in self.injected:
-            end = entry["end_s"] if entry["end_s"] is not None else math.inf
-            if entry["start_s"] == end:
-                # An event shows in the epoch that contains it.
-                if t_s <= entry["start_s"] < t_s + 1.0:
-                    names.append(entry["kind"])
-            elif entry["start_s"] <= t_s < end:
-                names.append(entry["kind"])
-        return names
+        """Names of the faults acting at ``t_s``, for the epochs.csv ``faults`` column:
+        each wrapper's announcements, in the order of the run's fault schedule (by start
+        time, then kind)."""
+        acting = [a for w in self.wrappers for a in w.announce(t_s)]
+        acting.sort(key=lambda a: (a[0], a[1]))     # stable: a kind's windows keep their order
+        return [kind for _, kind in acting]

@@ -17,7 +17,7 @@ from hil import compose, config
 from hil.config import default_config, loads_config
 from hil.pilot.pilots import StickEntry
 from hil.pilot.switch import SwitchGlitch, Window
-from hil.sensors.gps import Dropout, Glitch, GpsConfig
+from hil.sensors.gps import GpsConfig
 from hil.world import World
 
 
@@ -122,11 +122,6 @@ GPS = {
     ("gps", "course_mag"): ("true", "magnetic", True),
     ("scenario", "start_utc"): ('"12:00:01"', "start_utc_s", 12 * 3600 + 1),
     ("scenario", "start_date"): ("2010-01-02", "start_date", datetime.date(2010, 1, 2)),
-    ("faults", "gps_dropout"): ('[{start_s=30, end_s=35, mode="silence"}]', "dropouts",
-                                (Dropout(30.0, 35.0, "silence"),)),
-    # up_m is up; the receiver's glitch offset is down (dd_m).
-    ("faults", "gps_glitch"): ("[{start_s=5, end_s=6, north_m=40, east_m=-30, up_m=5}]", "glitches",
-                               (Glitch(5.0, 6.0, 40.0, -30.0, -5.0),)),
 }
 
 

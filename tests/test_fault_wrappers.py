@@ -78,3 +78,35 @@ def test_ir_faults_go_into_the_world_with_noise_in_quadrature():
     # hypot(0.03, 0.04) = 0.05 V on the pitch pair; the others keep [ir] noise_v.
     assert got["bias"] == [0.2, 0.0, 0.0] and got["vmax"] == {}
     assert [round(v, 12) for v in got["noise"]] == [0.03, 0.05, 0.03]
+
+
+def test_dropouts_and_glitches_are_the_receiver_wrapper_s_windows_in_force():
+    from hil.sensors.gps import Dropout, Glitch
+    p, cfg = plan('faults.gps_dropout=[{start_s=3, end_s=5, mode="silence"}]',
+                  "faults.gps_glitch=[{start_s=4, end_s=6, north_m=40, east_m=-30, up_m=5}]")
+    from hil.compose import gps_config
+    base = gps_config(cfg)
+    assert base.dropouts == () and base.glitches == ()      # the fault-free receiver
+    rx = Receiver(base)
+    gps = p.receiver(rx)
+    for t_s in (2.0, 3.0, 4.0, 5.0, 6.0):
+        gps.epoch(t_s, 0, 0, 0, 0, 0, 0)
+    # The dropout in [3, 5), the glitch in [4, 6); up_m is up, the receiver's dd_m down.
+    drop, glitch = (Dropout(3.0, 5.0, "silence"),), (Glitch(4.0, 6.0, 40.0, -30.0, -5.0),)
+    assert [(c.dropouts, c.glitches) for _, c in rx.made] == [
+        ((), ()), (drop, ()), (drop, glitch), ((), glitch), ((), ())]
+
+
+def test_each_wrapper_names_its_own_faults_and_every_kind_has_one():
+    from hil import config
+    p, _ = plan("faults.uart_rx_loss_rate=0.01", "faults.board_reset=[{t_s=3.5}]",
+                'faults.ir_bias=[{start_s=2, end_s=4, pair="roll", bias_v=0.1}]',
+                'faults.gps_dropout=[{start_s=3, end_s=5, mode="silence"}]')
+    owners = {kind: type(w).__name__ for w in p.wrappers for kind in w.KINDS}
+    assert set(owners) == set(config.keys_of(config.SECTIONS["faults"]))
+    assert owners["board_reset"] == "BoardResets" and owners["gps_dropout"] == "FaultyReceiver"
+    # In the epoch from 3 s: the rate (from 0 s), the IR window (from 2 s), then the
+    # dropout (3 s) and the reset (3.5 s, an event in its epoch), by start then kind.
+    assert p.active(3.0) == ["uart_rx_loss_rate", "ir_bias", "gps_dropout", "board_reset"]
+    assert p.active(4.0) == ["uart_rx_loss_rate", "gps_dropout"]
+    assert p.active(5.0) == ["uart_rx_loss_rate"]
