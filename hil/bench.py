@@ -83,10 +83,10 @@ class Bench:
         frame = LocalFrame(sc.origin_lat_deg, sc.origin_lon_deg, 0.0)
         self.gps = GpsSource(cfg, frame, faults)
         # The safety pilot of thesis 7.3 (hil/pilot): None unless the run involves it.
-        self.pilot = pilot_session(cfg, math.radians(self.world.trim.theta_deg))
+        pilot = pilot_session(cfg, math.radians(self.world.trim.theta_deg))
         has_io = board.io is not None
         dac_v = fw.vmax_v, fw.voffset_v
-        rows = EpochRows(self.world, waypoint_monitor(cfg), self.pilot, has_io, dac_v, fw.h_d_m)
+        rows = EpochRows(self.world, waypoint_monitor(cfg), pilot, has_io, dac_v, fw.h_d_m)
         # The ground and the airframe model's validity envelope (hil/envelope.py).
         self.recorder = EpochRecorder(cfg, writer, rows, StatesLog(self.world, frame, writer, dac_v),
                                       EnvelopeMonitor(envelope_limits(cfg)), clock)
@@ -98,7 +98,6 @@ class Bench:
         self.epochs = EpochSource(self.steps.steps_per_s, self.recorder, faults, self.world, self.interim_summary,
                                   cfg.board.no_telemetry_timeout_epochs, self._epoch_done)
         self.pacing: LockStep | RealTime | None = None
-        self.schedule: Schedule | None = None
         self.sim_ticks = 0
         self.error: str | None = None
 
@@ -140,8 +139,9 @@ class Bench:
         uart = UartSource(pacing, steps.clock, self.faults.wire, self.writer)
         self.gps.attach(world, self.writer, self.recorder, pacing)
         out: list[Source] = [self.epochs, self.gps]
-        if self.pilot is not None:
-            out.append(PilotSource(self.pilot, world, uart, steps.clock))
+        pilot = self.recorder.rows.pilot      # the session, whose figures the epoch rows show
+        if pilot is not None:
+            out.append(PilotSource(pilot, world, uart, steps.clock))
         out += [uart, AnalogSource(steps.v_period, world)]
         if self.faults.resets is not None:
             out.append(self.faults.resets)
@@ -158,7 +158,7 @@ class Bench:
                                 else RealTime(board, baud, self.clock, wall_start))
         total, dt_s = self.steps.total, 1.0 / self.steps.steps_per_s
         sources = self.sources(pacing)
-        schedule = self.schedule = Schedule(total, sources)
+        schedule = Schedule(total, sources)
         # Stepping several physics steps in one call is exact only while nothing in
         # between needs the host: a lock-step board, no per-step wind or GPS history.
         batch = pacing.batch and self.faults.wind is None and not self.gps.observes
@@ -175,11 +175,11 @@ class Bench:
                 self.absorb(got)
             k = 0
             while k < total:
-                sync = self._stop(k)                                   # fire what is due
+                sync = self._stop(schedule, k)                         # fire what is due
                 # Nothing is due before ``end`` but the passive ``stops``; a step whose
                 # barrier is awaited ends at the next boundary (its answer acts there).
                 end, stops = schedule.stretch(k) if batch and sync is None else (k + 1, [])
-                k, crashed = self._fly(k, end, stops)                 # integrate
+                k, crashed = self._fly(schedule, k, end, stops)       # integrate
                 got = pacing.answer(sync, self._flush_logs, k * dt_s)  # the board's answer
                 if got is not None:
                     # Commands from this barrier act from the next boundary on. While
@@ -204,12 +204,11 @@ class Bench:
             writer.write_summary(self.summary(complete=self.error is None))
         return self.result(complete=True)
 
-    def _stop(self, k: int) -> int | None:
+    def _stop(self, schedule: Schedule, k: int) -> int | None:
         """At boundary ``k``, fire what is due. Returns the barrier to wait for after the
         step, or None."""
-        assert self.schedule is not None        # set by run()
         b = self.sim_ticks = self.writer.io_tick = self.steps.clock.tick(k)
-        return self.schedule.fire(Stop(k, b, k / self.steps.steps_per_s, self.pacing, self._announce))
+        return schedule.fire(Stop(k, b, k / self.steps.steps_per_s, self.pacing, self._announce))
 
     def _announce(self, name: str) -> None:
         """A fault names itself in the epoch's ``faults`` column as it acts."""
@@ -226,7 +225,7 @@ class Bench:
         return {**self.summary(complete=False), "error": INTERIM_ERROR}
 
     # -- 4. the airframe ---------------------------------------------------------------------------
-    def _fly(self, k: int, end: int, stops: list[int]) -> tuple[int, bool]:
+    def _fly(self, schedule: Schedule, k: int, end: int, stops: list[int]) -> tuple[int, bool]:
         """Integrate from boundary ``k`` to ``end``, stopping at the passive ``stops`` on
         the way; returns the boundary reached (``end``, or the one where the aircraft
         reached the ground) and whether it did.
@@ -253,7 +252,7 @@ class Bench:
                 return j, True
             if j == end:
                 break
-            self._stop(j)       # only passive sources are due here
+            self._stop(schedule, j)     # only passive sources are due here
         world.state, world.controls = last
         return end, False
 

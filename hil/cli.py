@@ -16,6 +16,7 @@ import os
 import shlex
 import signal
 import sys
+from typing import NoReturn
 from pathlib import Path
 
 import click
@@ -80,7 +81,7 @@ def main():
     """Hardware-in-the-loop bench for the MSP430F149 flight computer."""
 
 
-def _fail(message: str, code: int):
+def _fail(message: str, code: int) -> NoReturn:
     click.echo(f"hil: {message}", err=True)
     sys.exit(code)
 
@@ -164,32 +165,16 @@ inline tables, as above; docs/configuration.md lists every key."""
 def run(config, overrides, out, board_kind, link, firmware, uart0, io_port, baud, as_json, quiet, progress_mode,
         mavlink_address, mavlink_sysids, pace, junit_xml):
     """Run the bench described by CONFIG (default bench.toml)."""
-    from hil.config import ConfigError, load_config
     if junit_xml:
-        # Checked before anything flies: a run whose report cannot be written is a usage error.
-        parent = Path(junit_xml).parent
-        try:
-            parent.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            _fail(f"--junit-xml {junit_xml}: cannot create {parent}: {exc.strerror or exc}", EXIT_USAGE)
-        if not os.access(parent, os.W_OK | os.X_OK):
-            _fail(f"--junit-xml {junit_xml}: {parent} is not writable", EXIT_USAGE)
+        _check_junit_path(junit_xml)    # a run whose report cannot be written is a usage error
     sets = list(overrides)
     firmware_text = " ".join(shlex.quote(f) for f in firmware) if firmware else None
     for key, value in (("board.kind", board_kind), ("board.link", link), ("board.firmware", firmware_text),
                        ("board.uart0", uart0), ("board.io", io_port), ("board.baud", baud)):
         if value is not None:
             sets.append(f"{key}={json.dumps(value)}")
-    try:
-        cfg = load_config(config, sets)
-    except ConfigError as exc:
-        _junit(junit_xml, {}, {"config": config}, None, str(exc), "configuration")
-        _json_refusal(as_json, str(exc))
-        _fail(str(exc), EXIT_USAGE)
-    except OSError as exc:
-        _junit(junit_xml, {}, {"config": config}, None, f"{config}: {exc.strerror}", "configuration")
-        _json_refusal(as_json, f"{config}: {exc.strerror}")
-        _fail(f"{config}: {exc.strerror}", EXIT_USAGE)
+    cfg = _run_config(config, sets, junit_xml, as_json)
+    from hil.config import ConfigError
     from hil.runner import run_bench
     signal.signal(signal.SIGTERM, _on_sigterm)
     if progress_mode == "auto":
@@ -197,22 +182,8 @@ def run(config, overrides, out, board_kind, link, firmware, uart0, io_port, baud
         # is seen to go on (hil/report/progress.py).
         progress_mode = ("none" if quiet or as_json else
                          "bar" if sys.stderr.isatty() and not os.environ.get("CI") else "lines")
-    from hil.rundir import RunDirError, prepare_run_dir
-    run_dir = _run_dir(cfg, out)
-    try:
-        cleared = prepare_run_dir(run_dir)
-    except RunDirError as exc:
-        _fail(str(exc), EXIT_USAGE)
-    if cleared and not quiet:
-        click.echo(f"hil: {run_dir}: removed the last run's {len(cleared)} output files first", err=True)
-    ground_station = None   # the on_epoch hook of --mavlink / --pace (hil/groundstation/session.py)
-    if mavlink_address is not None or pace is not None:
-        from hil.groundstation import GroundStationError
-        from hil.groundstation.session import RunGroundStation
-        try:
-            ground_station = RunGroundStation(cfg, run_dir, mavlink_address, pace, sysids=mavlink_sysids)
-        except GroundStationError as exc:
-            _fail(str(exc), EXIT_USAGE)
+    run_dir = _prepared_run_dir(cfg, out, quiet)
+    ground_station = _ground_station(cfg, run_dir, mavlink_address, pace, mavlink_sysids)
     try:
         result = run_bench(cfg, run_dir, progress=progress_mode, on_epoch=ground_station)
     except ConfigError as exc:      # a recorded NMEA log that cannot be played
@@ -229,6 +200,65 @@ def run(config, overrides, out, board_kind, link, firmware, uart0, io_port, baud
     if ground_station is not None:
         ground_station.close(result)
     _junit(junit_xml, result.summary, cfg, run_dir, result.error)
+    _show_result(result, run_dir, as_json, quiet)
+    global _outputs_closed
+    _outputs_closed = True      # the run directory, the JUnit XML and the tlog are closed
+    sys.exit(result.exit_code)
+
+
+def _check_junit_path(junit_xml: str) -> None:
+    """``--junit-xml``: its directory can be made and written, before anything flies."""
+    parent = Path(junit_xml).parent
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        _fail(f"--junit-xml {junit_xml}: cannot create {parent}: {exc.strerror or exc}", EXIT_USAGE)
+    if not os.access(parent, os.W_OK | os.X_OK):
+        _fail(f"--junit-xml {junit_xml}: {parent} is not writable", EXIT_USAGE)
+
+
+def _run_config(config: str, sets: list, junit_xml, as_json: bool):
+    """The run's configuration; a bad one is a usage error (one line, and the JUnit and
+    JSON reports say so)."""
+    from hil.config import ConfigError, load_config
+    try:
+        return load_config(config, sets)
+    except ConfigError as exc:
+        error = str(exc)
+    except OSError as exc:
+        error = f"{config}: {exc.strerror}"
+    _junit(junit_xml, {}, {"config": config}, None, error, "configuration")
+    _json_refusal(as_json, error)
+    _fail(error, EXIT_USAGE)
+
+
+def _prepared_run_dir(cfg, out: str | None, quiet: bool) -> Path:
+    """The run directory, with the last run's outputs cleared (said on stderr)."""
+    from hil.rundir import RunDirError, prepare_run_dir
+    run_dir = _run_dir(cfg, out)
+    try:
+        cleared = prepare_run_dir(run_dir)
+    except RunDirError as exc:
+        _fail(str(exc), EXIT_USAGE)
+    if cleared and not quiet:
+        click.echo(f"hil: {run_dir}: removed the last run's {len(cleared)} output files first", err=True)
+    return run_dir
+
+
+def _ground_station(cfg, run_dir: Path, mavlink_address, pace, sysids):
+    """The on_epoch hook of --mavlink / --pace (hil/groundstation/session.py), or None."""
+    if mavlink_address is None and pace is None:
+        return None
+    from hil.groundstation import GroundStationError
+    from hil.groundstation.session import RunGroundStation
+    try:
+        return RunGroundStation(cfg, run_dir, mavlink_address, pace, sysids=sysids)
+    except GroundStationError as exc:
+        _fail(str(exc), EXIT_USAGE)
+
+
+def _show_result(result, run_dir: Path, as_json: bool, quiet: bool) -> None:
+    """The run's failure on stderr; the summary as JSON or as a table on stdout."""
     if result.error:
         click.echo(f"hil: board or link failure: {result.error}", err=True)
         click.echo(f"hil: outputs so far are in {run_dir}", err=True)
@@ -238,9 +268,6 @@ def run(config, overrides, out, board_kind, link, firmware, uart0, io_port, baud
     elif not quiet and "epochs" in result.summary:
         from hil.report.format import summary_text
         click.echo(summary_text(result.summary, run_dir, result.error))
-    global _outputs_closed
-    _outputs_closed = True      # the run directory, the JUnit XML and the tlog are closed
-    sys.exit(result.exit_code)
 
 
 def _json_refusal(as_json: bool, error: str) -> None:

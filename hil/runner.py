@@ -11,6 +11,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import click
 
@@ -127,112 +128,167 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
     RunResult; a board or link failure is reported in ``error`` (exit code 3), with every
     file written up to the last epoch intact.
     """
-    from hil.config import config_warnings, firmware_differs_from_listing
     from hil.report.writer import RunWriter
-
-    capture_notes: list = []
-    if cfg.gps.capture:
-        from hil.sensors.capture import capture_setup
-        cfg, _, capture_notes = capture_setup(cfg)     # raises CaptureError (a ConfigError) for a bad log
+    cfg, capture_notes = _with_capture(cfg)
     # The slow parts of the start first, so that they overlap the board's start-up: the
     # plot worker (matplotlib), the board process, then the bench's own imports and the
     # compiled kernel while the board boots.
     plotter = _start_plotter() if cfg.output.plots else None
-    writer = board = bar = None
-    error_seen = True   # until the run ends normally: a failed board is killed, not asked
+    writer = board = held = None
+    failed = True   # until the run ends normally: a failed board is killed, not asked
     try:
         run_dir = Path(run_dir)
         writer = RunWriter(run_dir, logs=cfg.output.logs)
-        for warning in config_warnings(cfg) + capture_notes:
-            click.echo(f"hil: warning: {warning}", err=True)
-        if cfg.board.kind == "emulated":
-            for change in firmware_differs_from_listing(cfg):
-                click.echo(f"hil: emulated firmware built with {change}", err=True)
+        _warn(cfg, capture_notes)
         t0 = time.monotonic()
         try:
-            if boards is not None:
-                board = boards(cfg, run_dir, writer.io_line)
-            else:
-                board = start_board(cfg, run_dir, writer.io_line, wait=False)
-            from hil.bench import Bench, flight_steps
-            from hil.dynamics import jit
-            from hil.faults import FaultPlan
-            jit.preload(flight_steps(cfg.scenario)[1])
-            if isinstance(board, EmulatedBoard) and boards is None:
-                board.become_ready()
+            board = _open_board(cfg, run_dir, writer, boards)
         except (BoardFailure, LinkError) as exc:
-            from hil.report.html import write_run_report
-            summary = {"scenario": cfg.scenario.name, "complete": False, "passed": False,
-                       "error": f"the board did not start: {exc}"}
-            writer.write_summary(summary)
-            if cfg.output.logs:
-                write_run_report(run_dir, cfg)   # report.html (docs/ci.md)
-            return RunResult(summary, run_dir, summary["error"], [], time.monotonic() - t0)
+            return _no_board(cfg, run_dir, writer, exc, time.monotonic() - t0)
         startup = time.monotonic() - t0
-        bench = Bench(cfg, board, writer, faults=FaultPlan.from_config(cfg), startup_seconds=startup)
-        if hasattr(board, "attach_world"):
-            board.attach_world(bench.world)     # the design board's "truth" measurements
-        from hil.report.progress import RunProgress
-        bar = shown = RunProgress(progress, bench.n_epochs)
-
-        def report(done, total):
-            shown.update(done)
-            if on_epoch is not None:
-                on_epoch(bench, done)
-        bench.progress = report
-        writer.write_summary(bench.interim_summary())
-        error = None
-        try:
-            flight = bench.run()
-        except (BoardFailure, LinkError):
-            error = bench.error
-            flight = bench.result(complete=False)
-        from hil.report.html import write_run_report
-        from hil.report.summary import build_summary
-        summary = build_summary(flight, cfg.criteria)     # as the loop wrote it last
-        error_seen = error is not None
-        # Until the plots, the KML and the report are written the run directory is not
-        # complete: an interrupt in between leaves a summary that says what is missing.
-        end_reports = cfg.output.logs and (reports is None or reports(summary))
-        pending = [*(["track.kml"] if end_reports else []), *(["plots"] if cfg.output.plots else [])]
-        writer.write_summary({**summary, "complete": False, "passed": False, "outputs_pending": pending})
-        if bar is not None:
-            bar.close()
-            bar = None
-        writer.close()
-        if plotter is not None:
-            plotter.draw(run_dir)       # drawn while the board shuts down and the KML is written
-        release = getattr(boards, "release", None)
-        if not error_seen and release is not None and release(board):
-            board = None        # kept by the provider for its next run (hil/sweep/spare.py)
-        elif not error_seen and isinstance(board, EmulatedBoard) and board.io is not None:
-            try:
-                board.io.write(iop.QUIT_LINE)       # it exits while the KML is written
-            except LinkError:
-                pass                                # gone already: close() says how
-        if end_reports:
-            from hil.groundstation.kml import write_run_kml   # track.kml: docs/ground-station.md
-            write_run_kml(run_dir)
-        if board is not None:
-            board.close(kill=error_seen)
-            board = None
-        plots = _plots(plotter, run_dir) if cfg.output.plots else []
-        if cfg.board.kind == "native":
-            from hil.report.native import native_summary
-            summary.update(native_summary(run_dir, cfg.board))   # the build, timing proxy, coverage
-        writer.write_summary(summary)    # complete: the plots and the KML are there
-        if end_reports:
-            write_run_report(run_dir, cfg)   # report.html (docs/ci.md), with the plots
+        flight, failure, error = _fly(cfg, board, writer, startup, progress, on_epoch)
+        failed = failure is not None
+        held = _Board(board, boards, failed)
+        summary, plots = _finish(cfg, run_dir, writer, plotter, flight, reports, held)
     finally:
-        if bar is not None:
-            bar.close()
-        if board is not None:
-            board.close(kill=error_seen)
+        if board is not None and (held is None or not held.done):
+            board.close(kill=failed)
         if writer is not None:
             writer.close()
         if plotter is not None:
             plotter.stop()
     return RunResult(summary, run_dir, error, plots, startup, flight)
+
+
+def _with_capture(cfg) -> tuple:
+    """(the configuration a run flies, notes): with a recorded NMEA log, as it sets them.
+    Raises CaptureError (a ConfigError) for a log that cannot be played."""
+    if not cfg.gps.capture:
+        return cfg, []
+    from hil.sensors.capture import capture_setup
+    cfg, _, notes = capture_setup(cfg)
+    return cfg, notes
+
+
+def _warn(cfg, notes: list) -> None:
+    """The configuration's warnings and, for the emulated board, how its build differs
+    from the listing's, on stderr."""
+    from hil.config import config_warnings, firmware_differs_from_listing
+    for warning in config_warnings(cfg) + notes:
+        click.echo(f"hil: warning: {warning}", err=True)
+    if cfg.board.kind == "emulated":
+        for change in firmware_differs_from_listing(cfg):
+            click.echo(f"hil: emulated firmware built with {change}", err=True)
+
+
+def _open_board(cfg, run_dir: Path, writer, boards):
+    """The run's board, ready; the bench's modules and the compiled kernel load while
+    an emulated board boots. Raises BoardFailure or LinkError."""
+    board = boards(cfg, run_dir, writer.io_line) if boards is not None else \
+        start_board(cfg, run_dir, writer.io_line, wait=False)
+    try:
+        from hil.bench import flight_steps
+        from hil.dynamics import jit
+        jit.preload(flight_steps(cfg.scenario)[1])
+        if isinstance(board, EmulatedBoard) and boards is None:
+            board.become_ready()
+    except BaseException:
+        board.close(kill=True)
+        raise
+    return board
+
+
+def _no_board(cfg, run_dir: Path, writer, exc: Exception, startup_s: float) -> RunResult:
+    """The result of a run whose board did not start (its summary and report say so)."""
+    from hil.report.html import write_run_report
+    summary = {"scenario": cfg.scenario.name, "complete": False, "passed": False,
+               "error": f"the board did not start: {exc}"}
+    writer.write_summary(summary)
+    if cfg.output.logs:
+        write_run_report(run_dir, cfg)   # report.html (docs/ci.md)
+    return RunResult(summary, run_dir, summary["error"], [], startup_s)
+
+
+def _fly(cfg, board, writer, startup_s: float, progress: str, on_epoch):
+    """Fly the scenario on ``board``: (the flight, the BoardFailure or LinkError that
+    ended it early or None, the run's error text or None)."""
+    from hil.bench import Bench
+    from hil.faults import FaultPlan
+    from hil.report.progress import RunProgress
+    bench = Bench(cfg, board, writer, faults=FaultPlan.from_config(cfg), startup_seconds=startup_s)
+    if hasattr(board, "attach_world"):
+        board.attach_world(bench.world)     # the design board's "truth" measurements
+    bar = RunProgress(progress, bench.n_epochs)
+
+    def report(done, total):
+        bar.update(done)
+        if on_epoch is not None:
+            on_epoch(bench, done)
+    bench.progress = report
+    writer.write_summary(bench.interim_summary())
+    try:
+        return bench.run(), None, None
+    except (BoardFailure, LinkError) as exc:
+        return bench.result(complete=False), exc, bench.error
+    finally:
+        bar.close()
+
+
+@dataclass
+class _Board:
+    """The run's board at the end: closed, handed back to its provider, or told to quit."""
+    board: Any
+    boards: Any
+    failed: bool
+    done: bool = False      # closed, or kept by its provider
+
+    def let_go(self) -> bool:
+        """Hand a board that ended cleanly back to its provider (True: it keeps it), or
+        tell an emulated one to quit while the KML is written."""
+        release = getattr(self.boards, "release", None)
+        if self.failed:
+            return False
+        if release is not None and release(self.board):
+            self.done = True    # kept by the provider for its next run (hil/sweep/spare.py)
+            return True
+        io = getattr(self.board, "io", None)
+        if isinstance(self.board, EmulatedBoard) and io is not None:
+            try:
+                io.write(iop.QUIT_LINE)       # it exits while the KML is written
+            except LinkError:
+                pass                          # gone already: close() says how
+        return False
+
+
+def _finish(cfg, run_dir: Path, writer, plotter, flight, reports, board: _Board) -> tuple[dict, list]:
+    """The outputs after the flight: summary, plots, track.kml, report.html; the board
+    is let go on the way. Returns (summary, plots)."""
+    from hil.report.html import write_run_report
+    from hil.report.summary import build_summary
+    summary = build_summary(flight, cfg.criteria)     # as the loop wrote it last
+    # Until the plots, the KML and the report are written the run directory is not
+    # complete: an interrupt in between leaves a summary that says what is missing.
+    end_reports = cfg.output.logs and (reports is None or reports(summary))
+    pending = [*(["track.kml"] if end_reports else []), *(["plots"] if cfg.output.plots else [])]
+    writer.write_summary({**summary, "complete": False, "passed": False, "outputs_pending": pending})
+    writer.close()
+    if plotter is not None:
+        plotter.draw(run_dir)       # drawn while the board shuts down and the KML is written
+    kept = board.let_go()
+    if end_reports:
+        from hil.groundstation.kml import write_run_kml   # track.kml: docs/ground-station.md
+        write_run_kml(run_dir)
+    if not kept:
+        board.board.close(kill=board.failed)
+        board.done = True
+    plots = _plots(plotter, run_dir) if cfg.output.plots else []
+    if cfg.board.kind == "native":
+        from hil.report.native import native_summary
+        summary.update(native_summary(run_dir, cfg.board))   # the build, timing proxy, coverage
+    writer.write_summary(summary)    # complete: the plots and the KML are there
+    if end_reports:
+        write_run_report(run_dir, cfg)   # report.html (docs/ci.md), with the plots
+    return summary, plots
 
 
 def _start_plotter():

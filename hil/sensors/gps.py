@@ -366,13 +366,8 @@ class GpsReceiver:
         self._last_epoch_t = t_s
 
         # -- from here on: the receiver profile's output (nmea.burst) --------------------
-        utc_total, in_leap, inserted = utc_at(c.start_utc_s, t_s, c.utc_offset_s, c.leap_second_s)
-        utc_total = round(utc_total, self._renderer.time_decimals)
-        date = self._utc_date(utc_total)
-        utc_s = utc_total % 86400
-        utc_field = _leap_field(utc_s) if in_leap else utc_s
+        utc_s, utc_field, date, leap = self._utc(t_s)
         index, self._fix_index = self._fix_index, self._fix_index + 1
-        leap = (leap_seconds_on(c.start_date) if c.leap_seconds is None else c.leap_seconds) + inserted
 
         modes = {d.mode for d in c.dropouts if d.t0_s <= t_s < d.t1_s}
         has_fix = self._acquisition.has_fix(t_s, bool(modes), c.ttff_s, c.reacquisition_s)
@@ -384,13 +379,7 @@ class GpsReceiver:
                                leap_seconds=leap, satellites=sky(self._renderer.profile.systems, c.num_sats))
             return GpsEpoch(t_s, utc_s, self._renderer.render(report), False, lat, lon, None, None, None)
 
-        n, e, d = state[0] + pos_err[0], state[1] + pos_err[1], state[2] + pos_err[2]
-        for g in c.glitches:
-            if g.t0_s <= t_s < g.t1_s:
-                n, e, d = n + g.dn_m, e + g.de_m, d + g.dd_m
-        to_geodetic = (self.frame.flat_earth_to_geodetic if c.height_model == "flat-earth"
-                       else self.frame.ned_to_geodetic)
-        lat, lon, h = to_geodetic(n, e, d)
+        lat, lon, h = self._position(t_s, state, pos_err)
         alt_msl = h - c.geoid_sep_m
         vn = state[3] + c.vel_noise_mps * w[3]
         ve = state[4] + c.vel_noise_mps * w[4]
@@ -414,6 +403,29 @@ class GpsReceiver:
             leap_seconds=leap, satellites=sky(self._renderer.profile.systems, c.num_sats))
         return GpsEpoch(t_s, utc_s, self._renderer.render(report), True, lat, lon, alt_msl, course,
                         speed_mps * KMH_PER_MPS)
+
+    def _position(self, t_s: float, state, pos_err) -> tuple[float, float, float]:
+        """The reported (latitude, longitude in degrees, height in m): the true NED
+        position with its error and the glitches in force at ``t_s``."""
+        c = self.config
+        n, e, d = state[0] + pos_err[0], state[1] + pos_err[1], state[2] + pos_err[2]
+        for g in c.glitches:
+            if g.t0_s <= t_s < g.t1_s:
+                n, e, d = n + g.dn_m, e + g.de_m, d + g.dd_m
+        to_geodetic = (self.frame.flat_earth_to_geodetic if c.height_model == "flat-earth"
+                       else self.frame.ned_to_geodetic)
+        return to_geodetic(n, e, d)
+
+    def _utc(self, t_s: float) -> tuple:
+        """The fix's UTC at ``t_s``: (seconds of the day, the time field as sent, the
+        date, GPS - UTC in seconds), a leap second and a time jump taken into account."""
+        c = self.config
+        utc_total, in_leap, inserted = utc_at(c.start_utc_s, t_s, c.utc_offset_s, c.leap_second_s)
+        utc_total = round(utc_total, self._renderer.time_decimals)
+        utc_s = utc_total % 86400
+        utc_field = _leap_field(utc_s) if in_leap else utc_s
+        leap = (leap_seconds_on(c.start_date) if c.leap_seconds is None else c.leap_seconds) + inserted
+        return utc_s, utc_field, self._utc_date(utc_total), leap
 
     def _epoch_draws(self) -> list[float]:
         """This epoch's normals: position n, e, d, then velocity n, e, d."""
