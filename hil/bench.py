@@ -20,25 +20,23 @@ docs/bench.md tells the whole story.
 """
 from __future__ import annotations
 
-import datetime
 import math
 import time
 
 import numpy as np
 
 from hil.boards import BoardFailure, BoardHandle, Collected
-from hil.compose import envelope_limits, pilot_session, waypoint_monitor
+from hil.compose import envelope_limits, gps_source, loop_params, pilot_session, steps, waypoint_monitor
 from hil.earth import LocalFrame
 from hil.envelope import EnvelopeMonitor
 from hil.link import LinkError
 from hil.link import io_protocol as iop
 from hil.loop.analog import AnalogSource
 from hil.loop.epochs import EpochSource
-from hil.loop.gps import GpsSource
 from hil.loop.pacing import LockStep, RealTime
 from hil.loop.pilot import PilotSource
 from hil.loop.recorder import EpochRecorder, EpochRows, EpochState, StatesLog
-from hil.loop.schedule import Schedule, Source, Steps, Stop, flight_steps
+from hil.loop.schedule import Schedule, Source, Stop
 from hil.loop.states import StatesSource
 from hil.loop.uart import UartSource
 from hil.report.summary import FlightResult, build_summary
@@ -46,7 +44,7 @@ from hil.report.writer import EpochRow
 from hil.sensors.gps import ACLK_HZ
 from hil.world import World
 
-__all__ = ["Bench", "EpochState", "TelemetryCommands", "flight_steps"]
+__all__ = ["Bench", "EpochState", "TelemetryCommands"]
 
 
 # -- the loop -----------------------------------------------------------------------------------
@@ -70,33 +68,31 @@ class Bench:
 
     def __init__(self, cfg, board: BoardHandle, writer, faults=None, progress=None, clock=time,
                  startup_seconds: float | None = None):
-        self.cfg, self.board, self.writer = cfg, board, writer
+        self.board, self.writer = board, writer
         self.clock = clock
         if faults is None:
             from hil.faults import FaultPlan
             faults = FaultPlan.none()
         self.faults = faults
         self.progress = progress
-        sc, fw = cfg.scenario, cfg.firmware
-        self.steps = Steps.of(cfg)
-        self.world = World(cfg, rng=np.random.default_rng([sc.seed, 201]), n_steps=self.steps.total)
-        frame = LocalFrame(sc.origin_lat_deg, sc.origin_lon_deg, 0.0)
-        self.gps = GpsSource(cfg, frame, faults)
+        p = self.params = loop_params(cfg)
+        self.steps = steps(cfg)
+        self.world = World(cfg, rng=np.random.default_rng([p.seed, 201]), n_steps=self.steps.total)
+        frame = LocalFrame(p.origin_deg[0], p.origin_deg[1], 0.0)
+        self.gps = gps_source(cfg, frame, faults)
         # The safety pilot of thesis 7.3 (hil/pilot): None unless the run involves it.
         pilot = pilot_session(cfg, math.radians(self.world.trim.theta_deg))
         has_io = board.io is not None
-        dac_v = fw.vmax_v, fw.voffset_v
-        rows = EpochRows(self.world, waypoint_monitor(cfg), pilot, has_io, dac_v, fw.h_d_m)
+        rows = EpochRows(self.world, waypoint_monitor(cfg), pilot, has_io, p.dac_v, p.h_d_m)
         # The ground and the airframe model's validity envelope (hil/envelope.py).
-        self.recorder = EpochRecorder(cfg, writer, rows, StatesLog(self.world, frame, writer, dac_v),
+        self.recorder = EpochRecorder(cfg, writer, rows, StatesLog(self.world, frame, writer, p.dac_v),
                                       EnvelopeMonitor(envelope_limits(cfg)), clock)
         self.recorder.startup_seconds = startup_seconds
-        source = cfg.board.command_source
         # Without an io link the loop closes through the telemetry record's commands.
-        by_telemetry = source == "telemetry" or (source == "auto" and not has_io)
-        self.commands = TelemetryCommands(self.world, *dac_v) if by_telemetry else None
+        by_telemetry = p.command_source == "telemetry" or (p.command_source == "auto" and not has_io)
+        self.commands = TelemetryCommands(self.world, *p.dac_v) if by_telemetry else None
         self.epochs = EpochSource(self.steps.steps_per_s, self.recorder, faults, self.world, self.interim_summary,
-                                  cfg.board.no_telemetry_timeout_epochs, self._epoch_done)
+                                  p.silent_limit, self._epoch_done)
         self.pacing: LockStep | RealTime | None = None
         self.sim_ticks = 0
         self.error: str | None = None
@@ -153,7 +149,7 @@ class Bench:
         summary.json)."""
         board, writer = self.board, self.writer
         wall_start = self.clock.monotonic()
-        baud = self.cfg.board.baud
+        baud = self.params.baud
         pacing = self.pacing = (LockStep(board, baud, write_ahead=not self.faults.alters_rx) if board.lockstep
                                 else RealTime(board, baud, self.clock, wall_start))
         total, dt_s = self.steps.total, 1.0 / self.steps.steps_per_s
@@ -162,15 +158,14 @@ class Bench:
         # Stepping several physics steps in one call is exact only while nothing in
         # between needs the host: a lock-step board, no per-step wind or GPS history.
         batch = pacing.batch and self.faults.wind is None and not self.gps.observes
-        sc = self.cfg.scenario
-        writer.begin_track(_utc_start(sc.start_date, sc.start_utc), self.recorder.waypoints()[1],
-                           sc.name or writer.run_dir.name)
+        writer.begin_track(self.params.start_utc, self.recorder.waypoints()[1],
+                           self.params.track_name or writer.run_dir.name)
         try:
             self.faults.begin_epoch(0.0, self.world)
             boot_lines = [line for source in sources for line in source.boot_lines()]
             if boot_lines:
                 pacing.send(boot_lines, urgent=False)
-            got = pacing.boot(self.world.adc_voltages(), self.cfg.board.boot_s)
+            got = pacing.boot(self.world.adc_voltages(), self.params.boot_s)
             if got is not None:
                 self.absorb(got)
             k = 0
@@ -341,7 +336,7 @@ class Bench:
         board = self.board
         return self.recorder.result(
             complete, error=self.error,
-            board={"kind": self.cfg.board.kind, "lockstep": board.lockstep,
+            board={"kind": self.params.board_kind, "lockstep": board.lockstep,
                    "command_source": "dac" if self.commands is None else "telemetry", "pid": board.pid},
             sim_ticks=self.sim_ticks, faults_injected=self.faults.injected,
             lateness_s=self.pacing.lateness_s if self.pacing is not None else (),
@@ -349,7 +344,7 @@ class Bench:
 
     def summary(self, complete: bool) -> dict:
         """summary.json of the flight so far."""
-        return build_summary(self.result(complete), self.cfg.criteria)
+        return build_summary(self.result(complete), self.params.criteria)
 
 
 #: The error of a summary written while the run flies (replaced when the run ends).
@@ -382,7 +377,3 @@ class TelemetryCommands:
         pp, pm = self._split(rec.pitch_cmd_deg)
         bp, bm = self._split(rec.roll_cmd_deg)
         self.world.dac_override_v = (pp, bp, pm, bm)
-
-
-def _utc_start(start_date: str, start_utc: str) -> datetime.datetime:
-    return datetime.datetime.fromisoformat(f"{start_date}T{start_utc}")

@@ -89,8 +89,9 @@ def _fail(message: str, code: int) -> NoReturn:
 def _run_dir(cfg, out: str | None) -> Path:
     if out:
         return Path(out)
+    from hil.compose import run_outputs
     stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
-    base = Path(cfg.output.dir) / stamp
+    base = Path(run_outputs(cfg).out_dir) / stamp
     path, n = base, 1
     while path.exists():
         n += 1

@@ -147,3 +147,134 @@ def pilot_session(cfg, trim_theta_rad: float):
         return None
     from hil.pilot.session import PilotSession
     return PilotSession(pilot_setup(cfg), trim_theta_rad)
+
+
+def flight_steps(cfg) -> tuple[int, int]:
+    """(physics steps per second, steps of the whole flight) of ``[scenario]``."""
+    steps_per_s = round(1.0 / cfg.scenario.dt_s)
+    return steps_per_s, round(cfg.scenario.duration_s * steps_per_s)
+
+
+def steps(cfg):
+    """The loop's :class:`~hil.loop.schedule.Steps` from ``[scenario]``, ``[ir] update_hz``
+    and ``[output]`` (the configuration guarantees the rates divide the step rate; no
+    states rows at all, but the first, when the logs are not written)."""
+    from hil.loop.schedule import StepClock, Steps
+    sps, total = flight_steps(cfg)
+    out = cfg.output
+    state_period = max(1, round(sps / out.states_rate_hz)) if out.logs else total + 1
+    return Steps(sps, total, round(sps / cfg.ir.update_hz), state_period, StepClock(sps))
+
+
+def loop_params(cfg):
+    """The :class:`~hil.loop.params.LoopParams` of the bench's loop."""
+    import datetime
+
+    from hil.loop.params import LoopParams
+    sc, fw, b = cfg.scenario, cfg.firmware, cfg.board
+    return LoopParams(
+        baud=b.baud, boot_s=b.boot_s, board_kind=b.kind, command_source=b.command_source,
+        silent_limit=b.no_telemetry_timeout_epochs,
+        start_utc=datetime.datetime.fromisoformat(f"{sc.start_date}T{sc.start_utc}"), track_name=sc.name,
+        origin_deg=(sc.origin_lat_deg, sc.origin_lon_deg), seed=sc.seed, dac_v=(fw.vmax_v, fw.voffset_v),
+        h_d_m=fw.h_d_m, criteria=cfg.criteria)
+
+
+def fault_plan(cfg):
+    """The run's :class:`~hil.faults.FaultPlan` from ``[faults]`` (None of them: no
+    wrappers), the scenario seed, ``[ir] noise_v`` and the steady wind."""
+    from hil.faults import FaultPlan
+    return FaultPlan(cfg.faults if cfg.faults.any() else None, cfg.scenario.seed, cfg.ir.noise_v,
+                     wind_ned_mps(cfg), flight_steps(cfg)[0])
+
+
+def gps_source(cfg, frame, faults):
+    """The run's :class:`~hil.loop.gps.GpsSource`: the receiver model of ``[gps]`` in
+    its faults, or a recorded log (``gps.capture``) played at ``board.baud``."""
+    from hil.loop.gps import GpsSource
+    from hil.sensors.gps import GpsReceiver
+    receiver = faults.receiver(GpsReceiver(gps_config(cfg), frame, seed=cfg.scenario.seed))
+    capture = None
+    if cfg.gps.capture:
+        from hil.sensors.capture import CapturePlayer, read_capture
+        capture = CapturePlayer(read_capture(cfg.gps.capture), cfg.board.baud)
+    # The receiver needs the truth of every step when its fix is older than its epoch.
+    observes = cfg.gps.latency_s > 0 or bool(cfg.faults.gps_latency)
+    return GpsSource(receiver, capture, observes, flight_steps(cfg)[0])
+
+
+def board(cfg, run_dir, io_log, wait: bool = True):
+    """The run's board per ``[board]``: the emulated or native firmware (on ptys, or in
+    this process over memory links), a real board on serial ports, or the design board.
+    ``wait=False``: an emulated board's process is left to boot (``become_ready()``).
+    Raises BoardFailure, LinkError, or FirmwareBuildError (a bad input) for a native build."""
+    from hil.boards import EmulatedBoard, InProcessBoard, SerialBoard
+    b = cfg.board
+    if b.kind == "model":
+        from hil.model.board import ModelBoard
+        return ModelBoard(cfg, timeout_s=b.board_timeout_s, io_log=io_log)
+    stderr_path = run_dir / "board-stderr.log"
+    common = {"timeout_s": b.board_timeout_s, "io_log": io_log, "stderr_path": stderr_path}
+    if b.kind == "emulated":
+        if b.link == "memory":
+            return InProcessBoard(firmware_build_json(cfg), **common)
+        return EmulatedBoard(firmware_build_json(cfg), wait=wait, **common)
+    if b.kind == "native":
+        from hil.firmware_build import build_firmware
+        from hil.report.native import COVERAGE_DIR, NATIVE_STATS
+        built = build_firmware(b)       # FirmwareBuildError: a bad input (exit 2)
+        native = {"directory": built.directory, "stats": str(run_dir / NATIVE_STATS),
+                  "coverage": str(run_dir / COVERAGE_DIR) if b.coverage else None}
+        if b.link == "memory" and not b.coverage:     # gcov counts per process: a coverage build gets its own
+            return InProcessBoard(native=native, **common)
+        return EmulatedBoard("{}", wait=wait, native=native, **common)
+    return SerialBoard(b.uart0, b.io or None, baud=b.baud, timeout_s=b.board_timeout_s, io_log=io_log,
+                       io_baud=b.io_baud)
+
+
+def run_outputs(cfg):
+    """The :class:`~hil.loop.params.RunOutputs` of ``[output]``, ``[board]`` and ``[scenario]``."""
+    from hil.loop.params import RunOutputs
+    return RunOutputs(plots=cfg.output.plots, logs=cfg.output.logs, board_kind=cfg.board.kind,
+                      scenario_name=cfg.scenario.name, out_dir=cfg.output.dir)
+
+
+def capture_setup(cfg):
+    """The configuration a capture run flies, the log and what to tell the user about it.
+
+    With ``gps.capture_origin = "first-fix"`` the world origin is the log's first fix and
+    the emulated firmware's origin is that fix as the firmware reads it, so that the
+    board's positions are relative to where the log starts. Returns ``(cfg, capture,
+    notes)``; without a capture ``(cfg, None, [])``. Raises CaptureError (a ConfigError)
+    for a log that cannot be played.
+    """
+    if not cfg.gps.capture:
+        return cfg, None, []
+    import dataclasses
+
+    import msgspec
+
+    from hil.sensors.capture import capture_notes, read_capture
+    capture = read_capture(cfg.gps.capture)
+    notes, origins = capture_notes(capture)
+    if origins is None or cfg.gps.capture_origin != "first-fix":
+        return cfg, capture, notes
+    lat, lon, fw_lat, fw_lon = origins
+    sc = msgspec.structs.replace(cfg.scenario, origin_lat_deg=lat, origin_lon_deg=lon)
+    fw = msgspec.structs.replace(cfg.firmware, origin_lat_deg=fw_lat, origin_lon_deg=fw_lon)
+    notes.append(f"[gps] capture {capture.path}: world origin at the first fix ({lat:.6f}, "
+                 f"{lon:.6f}); emulated firmware origin ({fw_lat:.6f}, {fw_lon:.6f})")
+    return dataclasses.replace(cfg, scenario=sc, firmware=fw), capture, notes
+
+
+def world_setup(cfg):
+    """The :class:`~hil.world_setup.WorldSetup` of ``[scenario]``, ``[gps]``,
+    ``[aircraft]``, ``[ir]`` and ``[pressure]``."""
+    from hil.world_setup import WorldSetup
+    sc, a, pc = cfg.scenario, cfg.aircraft, cfg.pressure
+    return WorldSetup(
+        start_airspeed_mps=sc.start_airspeed_mps, start_alt_msl_m=sc.start_alt_msl_m,
+        start_heading_deg=sc.start_heading_deg, start_north_m=sc.start_north_m, start_east_m=sc.start_east_m,
+        start_trimmed=sc.start_trimmed, geoid_sep_m=cfg.gps.geoid_sep_m,
+        thrust_n=None if a.thrust == "trim" else float(a.thrust), ir_noise_v=cfg.ir.noise_v,
+        pressure_sensor=pc.sensor if pc.enabled else None, pressure_noise_v=pc.noise_v)

@@ -345,7 +345,8 @@ class SwitchGlitches(Announcer):
 
 class FaultPlan:
     """The faults of one run: the wrappers of the components they alter (None for a
-    kind with nothing configured) and the schedule they were built from.
+    kind with nothing configured) and the schedule they were built from
+    (:func:`hil.compose.fault_plan`).
 
     Parameters
     ----------
@@ -378,12 +379,6 @@ class FaultPlan:
     @classmethod
     def none(cls) -> "FaultPlan":
         return cls(None)
-
-    @classmethod
-    def from_config(cls, cfg) -> "FaultPlan":
-        from hil.compose import wind_ned_mps
-        return cls(cfg.faults if cfg.faults.any() else None, cfg.scenario.seed, cfg.ir.noise_v,
-                   wind_ned_mps(cfg), round(1.0 / cfg.scenario.dt_s))
 
     def receiver(self, receiver):
         """``receiver`` with its faults (itself when the run has none)."""

@@ -15,8 +15,8 @@ from typing import Any
 
 import click
 
-from hil.boards import BoardFailure, EmulatedBoard, InProcessBoard, SerialBoard
-from hil.compose import firmware_build_json
+from hil.boards import BoardFailure, EmulatedBoard
+from hil.compose import capture_setup, run_outputs
 from hil.link import LinkError
 from hil.link import io_protocol as iop
 
@@ -67,35 +67,14 @@ class RunResult:
 
 
 def start_board(cfg, run_dir: Path, io_log, wait: bool = True):
-    """Start the emulated board, open the real one or build the design board, per ``[board]``.
+    """Start the emulated board, open the real one or build the design board, per
+    ``[board]`` (:func:`hil.compose.board`).
 
     ``wait=False``: an emulated board's process is started and left to boot; its
     ``become_ready()`` waits for the hello (the other kinds are ready at once).
     """
-    b = cfg.board
-    if b.kind == "model":
-        from hil.model.board import ModelBoard
-        return ModelBoard(cfg, timeout_s=b.board_timeout_s, io_log=io_log)
-    stderr_path = run_dir / "board-stderr.log"
-    if b.kind == "emulated":
-        if b.link == "memory":
-            return InProcessBoard(firmware_build_json(cfg), timeout_s=b.board_timeout_s, io_log=io_log,
-                                  stderr_path=stderr_path)
-        return EmulatedBoard(firmware_build_json(cfg), timeout_s=b.board_timeout_s, io_log=io_log,
-                             stderr_path=stderr_path, wait=wait)
-    if b.kind == "native":
-        from hil.firmware_build import build_firmware
-        from hil.report.native import COVERAGE_DIR, NATIVE_STATS
-        built = build_firmware(b)       # FirmwareBuildError: a bad input (exit 2)
-        native = {"directory": built.directory, "stats": str(run_dir / NATIVE_STATS),
-                  "coverage": str(run_dir / COVERAGE_DIR) if b.coverage else None}
-        if b.link == "memory" and not b.coverage:     # gcov counts per process: a coverage build gets its own
-            return InProcessBoard(timeout_s=b.board_timeout_s, io_log=io_log, stderr_path=stderr_path,
-                                  native=native)
-        return EmulatedBoard("{}", timeout_s=b.board_timeout_s, io_log=io_log,
-                             stderr_path=stderr_path, wait=wait, native=native)
-    return SerialBoard(b.uart0, b.io or None, baud=b.baud, timeout_s=b.board_timeout_s, io_log=io_log,
-                       io_baud=b.io_baud)
+    from hil.compose import board
+    return board(cfg, run_dir, io_log, wait)
 
 
 def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=None,
@@ -125,31 +104,31 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
 
     Returns
     -------
-    RunResult; a board or link failure is reported in ``error`` (exit code 3), with every
-    file written up to the last epoch intact.
+    RunResult; a board or link failure in ``error`` (exit code 3), every file written
+    up to the last epoch intact.
     """
     from hil.report.writer import RunWriter
-    cfg, capture_notes = _with_capture(cfg)
-    # The slow parts of the start first, so that they overlap the board's start-up: the
-    # plot worker (matplotlib), the board process, then the bench's own imports and the
-    # compiled kernel while the board boots.
-    plotter = _start_plotter() if cfg.output.plots else None
+    cfg, _, capture_notes = capture_setup(cfg)     # raises CaptureError (a ConfigError) for a bad log
+    out = run_outputs(cfg)
+    # The slow parts first, to overlap the board's start-up: the plot worker (matplotlib),
+    # the board process, then the bench's imports and the compiled kernel as it boots.
+    plotter = _start_plotter() if out.plots else None
     writer = board = held = None
     failed = True   # until the run ends normally: a failed board is killed, not asked
     try:
         run_dir = Path(run_dir)
-        writer = RunWriter(run_dir, logs=cfg.output.logs)
-        _warn(cfg, capture_notes)
+        writer = RunWriter(run_dir, logs=out.logs)
+        _warn(cfg, out, capture_notes)
         t0 = time.monotonic()
         try:
             board = _open_board(cfg, run_dir, writer, boards)
         except (BoardFailure, LinkError) as exc:
-            return _no_board(cfg, run_dir, writer, exc, time.monotonic() - t0)
+            return _no_board(cfg, out, run_dir, writer, exc, time.monotonic() - t0)
         startup = time.monotonic() - t0
         flight, failure, error = _fly(cfg, board, writer, startup, progress, on_epoch)
         failed = failure is not None
         held = _Board(board, boards, failed)
-        summary, plots = _finish(cfg, run_dir, writer, plotter, flight, reports, held)
+        summary, plots = _finish(cfg, out, run_dir, writer, plotter, flight, reports, held)
     finally:
         if board is not None and (held is None or not held.done):
             board.close(kill=failed)
@@ -160,23 +139,13 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
     return RunResult(summary, run_dir, error, plots, startup, flight)
 
 
-def _with_capture(cfg) -> tuple:
-    """(the configuration a run flies, notes): with a recorded NMEA log, as it sets them.
-    Raises CaptureError (a ConfigError) for a log that cannot be played."""
-    if not cfg.gps.capture:
-        return cfg, []
-    from hil.sensors.capture import capture_setup
-    cfg, _, notes = capture_setup(cfg)
-    return cfg, notes
-
-
-def _warn(cfg, notes: list) -> None:
+def _warn(cfg, out, notes: list) -> None:
     """The configuration's warnings and, for the emulated board, how its build differs
     from the listing's, on stderr."""
     from hil.config import config_warnings, firmware_differs_from_listing
     for warning in config_warnings(cfg) + notes:
         click.echo(f"hil: warning: {warning}", err=True)
-    if cfg.board.kind == "emulated":
+    if out.board_kind == "emulated":
         for change in firmware_differs_from_listing(cfg):
             click.echo(f"hil: emulated firmware built with {change}", err=True)
 
@@ -187,9 +156,9 @@ def _open_board(cfg, run_dir: Path, writer, boards):
     board = boards(cfg, run_dir, writer.io_line) if boards is not None else \
         start_board(cfg, run_dir, writer.io_line, wait=False)
     try:
-        from hil.bench import flight_steps
+        from hil.compose import flight_steps
         from hil.dynamics import jit
-        jit.preload(flight_steps(cfg.scenario)[1])
+        jit.preload(flight_steps(cfg)[1])
         if isinstance(board, EmulatedBoard) and boards is None:
             board.become_ready()
     except BaseException:
@@ -198,13 +167,13 @@ def _open_board(cfg, run_dir: Path, writer, boards):
     return board
 
 
-def _no_board(cfg, run_dir: Path, writer, exc: Exception, startup_s: float) -> RunResult:
+def _no_board(cfg, out, run_dir: Path, writer, exc: Exception, startup_s: float) -> RunResult:
     """The result of a run whose board did not start (its summary and report say so)."""
     from hil.report.html import write_run_report
-    summary = {"scenario": cfg.scenario.name, "complete": False, "passed": False,
+    summary = {"scenario": out.scenario_name, "complete": False, "passed": False,
                "error": f"the board did not start: {exc}"}
     writer.write_summary(summary)
-    if cfg.output.logs:
+    if out.logs:
         write_run_report(run_dir, cfg)   # report.html (docs/ci.md)
     return RunResult(summary, run_dir, summary["error"], [], startup_s)
 
@@ -213,9 +182,9 @@ def _fly(cfg, board, writer, startup_s: float, progress: str, on_epoch):
     """Fly the scenario on ``board``: (the flight, the BoardFailure or LinkError that
     ended it early or None, the run's error text or None)."""
     from hil.bench import Bench
-    from hil.faults import FaultPlan
+    from hil.compose import fault_plan
     from hil.report.progress import RunProgress
-    bench = Bench(cfg, board, writer, faults=FaultPlan.from_config(cfg), startup_seconds=startup_s)
+    bench = Bench(cfg, board, writer, faults=fault_plan(cfg), startup_seconds=startup_s)
     if hasattr(board, "attach_world"):
         board.attach_world(bench.world)     # the design board's "truth" measurements
     bar = RunProgress(progress, bench.n_epochs)
@@ -260,7 +229,7 @@ class _Board:
         return False
 
 
-def _finish(cfg, run_dir: Path, writer, plotter, flight, reports, board: _Board) -> tuple[dict, list]:
+def _finish(cfg, out, run_dir: Path, writer, plotter, flight, reports, board: _Board) -> tuple[dict, list]:
     """The outputs after the flight: summary, plots, track.kml, report.html; the board
     is let go on the way. Returns (summary, plots)."""
     from hil.report.html import write_run_report
@@ -268,8 +237,8 @@ def _finish(cfg, run_dir: Path, writer, plotter, flight, reports, board: _Board)
     summary = build_summary(flight, cfg.criteria)     # as the loop wrote it last
     # Until the plots, the KML and the report are written the run directory is not
     # complete: an interrupt in between leaves a summary that says what is missing.
-    end_reports = cfg.output.logs and (reports is None or reports(summary))
-    pending = [*(["track.kml"] if end_reports else []), *(["plots"] if cfg.output.plots else [])]
+    end_reports = out.logs and (reports is None or reports(summary))
+    pending = [*(["track.kml"] if end_reports else []), *(["plots"] if out.plots else [])]
     writer.write_summary({**summary, "complete": False, "passed": False, "outputs_pending": pending})
     writer.close()
     if plotter is not None:
@@ -281,8 +250,8 @@ def _finish(cfg, run_dir: Path, writer, plotter, flight, reports, board: _Board)
     if not kept:
         board.board.close(kill=board.failed)
         board.done = True
-    plots = _plots(plotter, run_dir) if cfg.output.plots else []
-    if cfg.board.kind == "native":
+    plots = _plots(plotter, run_dir) if out.plots else []
+    if out.board_kind == "native":
         from hil.report.native import native_summary
         summary.update(native_summary(run_dir, cfg.board))   # the build, timing proxy, coverage
     writer.write_summary(summary)    # complete: the plots and the KML are there

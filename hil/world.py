@@ -40,27 +40,26 @@ class World:
     """
 
     def __init__(self, cfg, rng=None, n_steps: int | None = None):
-        self.cfg = cfg
+        ws = self.setup = compose.world_setup(cfg)
         # The compiled kernel only for a flight long enough to earn its loading back.
         self._inner_steps, self._inner_segments = jit.kernels_for(n_steps)
         self.rng = rng
         self.params = AEROSONDE
         self._packed = self.params.packed
-        sc = cfg.scenario
-        self.geoid_sep_m = cfg.gps.geoid_sep_m
-        self.trim = trim(sc.start_airspeed_mps, altitude_m=sc.start_alt_msl_m, params=self.params)
-        if sc.start_trimmed:
+        self.geoid_sep_m = ws.geoid_sep_m
+        self.trim = trim(ws.start_airspeed_mps, altitude_m=ws.start_alt_msl_m, params=self.params)
+        if ws.start_trimmed:
             alpha = math.radians(self.trim.alpha_deg)
             theta = math.radians(self.trim.theta_deg)
             elevator = math.radians(self.trim.elevator_deg)
         else:
             # Level attitude, airspeed along the body x axis, surfaces at zero.
             alpha = theta = elevator = 0.0
-        v = sc.start_airspeed_mps
-        psi = math.radians(sc.start_heading_deg)
+        v = ws.start_airspeed_mps
+        psi = math.radians(ws.start_heading_deg)
         # The NED origin sits on the ellipsoid at the origin's lat/lon, so D = -h, and
         # h (ellipsoid) = MSL altitude + geoid separation.
-        h_m = sc.start_alt_msl_m + self.geoid_sep_m
+        h_m = ws.start_alt_msl_m + self.geoid_sep_m
         self.wind_ned_mps = compose.wind_ned_mps(cfg)
         # The start airspeed is relative to the air: the body velocity over ground adds
         # the wind (a tail wind as fast as the aircraft would leave it no airspeed).
@@ -74,12 +73,12 @@ class World:
             w += r[6] * wn + r[7] * we + r[8] * wd
         # Plain floats throughout: the compiled kernel takes no ints.
         self.state = tuple(map(float, (
-            sc.start_north_m, sc.start_east_m, -h_m, 0.0, theta, psi, u, v_side, w, 0.0, 0.0, 0.0)))
-        thrust = self.trim.thrust_n if cfg.aircraft.thrust == "trim" else float(cfg.aircraft.thrust)
+            ws.start_north_m, ws.start_east_m, -h_m, 0.0, theta, psi, u, v_side, w, 0.0, 0.0, 0.0)))
+        thrust = self.trim.thrust_n if ws.thrust_n is None else ws.thrust_n
         self.controls = (0.0, elevator, 0.0, float(thrust))
         self.ir_roll, self.ir_pitch, self.ir_vertical = compose.ir_pairs(cfg)
         self.ir_nominal = (self.ir_roll, self.ir_pitch, self.ir_vertical)
-        self.set_ir_faults(noise_v=[cfg.ir.noise_v] * 3)
+        self.set_ir_faults(noise_v=[ws.ir_noise_v] * 3)
         self.copilot = Copilot(compose.copilot_params(cfg, elevator_trim_rad=math.radians(self.trim.elevator_deg)))
         self._cp_packed = self.copilot.params.packed
         self.dac = Dac7512Decoder()
@@ -117,15 +116,15 @@ class World:
     def pressure_v(self) -> float:
         """A0 (V): the pressure sensor chosen in ``[pressure]`` (airspeed or static), within
         the 2.5 V reference the ADC converts A0 against."""
-        pc = self.cfg.pressure
-        if not pc.enabled:
+        ws = self.setup
+        if ws.pressure_sensor is None:
             return 0.0
-        if pc.sensor == "airspeed":
+        if ws.pressure_sensor == "airspeed":
             v = pressure_sensor_v(self.outputs().dynamic_pressure_pa)
         else:
             v = static_pressure_sensor_v(self.alt_msl_m())
-        if pc.noise_v and self.rng is not None:
-            v += float(self.rng.normal(0.0, pc.noise_v))
+        if ws.pressure_noise_v and self.rng is not None:
+            v += float(self.rng.normal(0.0, ws.pressure_noise_v))
         return min(max(v, 0.0), A0_REF_V)
 
     def adc_voltages(self) -> tuple[float, float, float, float]:

@@ -3,12 +3,12 @@ Expected values from the rules of docs/configuration.md ([faults]); exact unless
 import math
 
 from hil.config import loads_config
-from hil.faults import FaultPlan
+from hil.compose import fault_plan
 
 
 def plan(*sets):
     cfg = loads_config("", "<test>", ["output.plots=false", *sets])
-    return FaultPlan.from_config(cfg), cfg
+    return fault_plan(cfg), cfg
 
 
 class Receiver:

@@ -2,32 +2,26 @@
 burst of a recorded log, as the bytes that go onto the uart0 wire."""
 from __future__ import annotations
 
-from hil.compose import gps_config
 from hil.loop.schedule import EverySource, Stop
-from hil.sensors.gps import GpsReceiver
 
 
 class GpsSource(EverySource):
-    """The run's GPS: due on each whole second.
+    """The run's GPS: due on each whole second (:func:`hil.compose.gps_source`).
 
     Parameters
     ----------
-    cfg : hil.config.BenchConfig
-    frame : hil.earth.LocalFrame
-    faults : hil.faults.FaultPlan
-        Wraps the receiver model in its faults.
+    receiver : hil.sensors.gps.GpsReceiver or hil.faults.FaultyReceiver
+        The receiver model, in its faults.
+    capture : hil.sensors.capture.CapturePlayer or None
+        A recorded NMEA log played in place of the receiver model.
+    observes : bool
+        The receiver needs the truth of every step (its fix is older than its epoch).
+    steps_per_s : int
     """
 
-    def __init__(self, cfg, frame, faults):
-        super().__init__(round(1.0 / cfg.scenario.dt_s))
-        self.receiver = faults.receiver(GpsReceiver(gps_config(cfg), frame, seed=cfg.scenario.seed))
-        #: The receiver needs the truth of every step (its fix is older than its epoch).
-        self.observes = cfg.gps.latency_s > 0 or bool(cfg.faults.gps_latency)
-        # A recorded NMEA log in place of the receiver model (hil.sensors.capture).
-        self.capture = None
-        if cfg.gps.capture:
-            from hil.sensors.capture import CapturePlayer, read_capture
-            self.capture = CapturePlayer(read_capture(cfg.gps.capture), cfg.board.baud)
+    def __init__(self, receiver, capture, observes: bool, steps_per_s: int):
+        super().__init__(steps_per_s)
+        self.receiver, self.capture, self.observes = receiver, capture, observes
 
     def fix(self, second: int, b: int, t_s: float, world) -> tuple:
         """The fix of ``second`` (at tick ``b``, ``t_s``) from the truth of ``world``:

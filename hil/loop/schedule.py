@@ -52,32 +52,16 @@ class StepClock:
         return k
 
 
-def flight_steps(scenario) -> tuple[int, int]:
-    """(physics steps per second, steps of the whole flight) of ``[scenario]``."""
-    steps_per_s = round(1.0 / scenario.dt_s)
-    return steps_per_s, round(scenario.duration_s * steps_per_s)
-
-
 @dataclass(frozen=True)
 class Steps:
     """The run's step counts: ``steps_per_s`` (1 / dt_s), ``total`` (the flight's last
     boundary), the periods in steps of the analog updates and the states rows, and the
-    clock of their boundaries."""
+    clock of their boundaries (:func:`hil.compose.steps`)."""
     steps_per_s: int
     total: int
     v_period: int
     state_period: int
     clock: StepClock
-
-    @classmethod
-    def of(cls, cfg) -> "Steps":
-        """From ``[scenario]``, ``[ir] update_hz`` and ``[output]`` (the configuration
-        guarantees the rates divide the step rate; no states rows at all, but the
-        first, when the logs are not written)."""
-        sps, total = flight_steps(cfg.scenario)
-        out = cfg.output
-        state_period = max(1, round(sps / out.states_rate_hz)) if out.logs else total + 1
-        return cls(sps, total, round(sps / cfg.ir.update_hz), state_period, StepClock(sps))
 
     @property
     def n_epochs(self) -> int:

@@ -15,7 +15,7 @@ the log reaches the board, in order, and the lag is reported.
 
 The first fix of the log (a GGA with quality > 0, else an RMC with status A) can be the
 world origin. The listing firmware ignores the hemisphere letters: it reads every
-latitude as north and every longitude as west. :func:`capture_setup` says what that
+latitude as north and every longitude as west. :func:`capture_notes` says what that
 means for a log from another quarter of the globe.
 """
 from __future__ import annotations
@@ -24,8 +24,6 @@ import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
-
-import msgspec
 
 from hil.bounded import MAX_DATA_BYTES, read_bytes
 from hil.config import ConfigError
@@ -275,17 +273,11 @@ def firmware_view(lat_deg: float, lon_deg: float) -> tuple[float, float]:
     return abs(lat_deg), -abs(lon_deg)
 
 
-def capture_setup(cfg):
-    """The configuration a capture run flies, and what to tell the user about it.
-
-    With ``gps.capture_origin = "first-fix"`` the world origin is the log's first fix and
-    the emulated firmware's origin is that fix as the firmware reads it (hemisphere
-    letters dropped), so that the board's positions are relative to where the log
-    starts. Returns ``(cfg, capture, notes)``; without a capture ``(cfg, None, [])``.
-    """
-    if not cfg.gps.capture:
-        return cfg, None, []
-    capture = read_capture(cfg.gps.capture)
+def capture_notes(capture) -> tuple[list[str], tuple | None]:
+    """What to tell the user about a capture run, and the origins of its first fix:
+    ``(notes, (lat_deg, lon_deg, firmware_lat_deg, firmware_lon_deg) or None)``, the
+    firmware's being that fix as the listing reads it (hemisphere letters dropped;
+    :func:`hil.compose.capture_setup` puts them in the configuration)."""
     notes = [f"[gps] capture {capture.path}: {len(capture.bursts)} bursts played in place of the receiver "
              "model (open loop: what the board is sent does not follow the aircraft)"]
     if capture.skipped_lines:
@@ -294,7 +286,7 @@ def capture_setup(cfg):
     fix = capture.first_fix
     if fix is None:
         notes.append(f"[gps] capture {capture.path}: no fix in the log; the origins stay as configured")
-        return cfg, capture, notes
+        return notes, None
     fw_lat, fw_lon = firmware_view(fix.lat_deg, fix.lon_deg)
     if (fw_lat, fw_lon) != (fix.lat_deg, fix.lon_deg):
         quarter = ("S" if fix.lat_deg < 0 else "N") + ("E" if fix.lon_deg > 0 else "W")
@@ -303,10 +295,4 @@ def capture_setup(cfg):
                      f"letters and reads it as ({fw_lat:.5f}, {fw_lon:.5f}): its north-east frame is mirrored "
                      "(east and west, or north and south, swapped) while the VTG course is not, so its path "
                      "following steers the wrong way")
-    if cfg.gps.capture_origin != "first-fix":
-        return cfg, capture, notes
-    sc = msgspec.structs.replace(cfg.scenario, origin_lat_deg=fix.lat_deg, origin_lon_deg=fix.lon_deg)
-    fw = msgspec.structs.replace(cfg.firmware, origin_lat_deg=fw_lat, origin_lon_deg=fw_lon)
-    notes.append(f"[gps] capture {capture.path}: world origin at the first fix ({fix.lat_deg:.6f}, "
-                 f"{fix.lon_deg:.6f}); emulated firmware origin ({fw_lat:.6f}, {fw_lon:.6f})")
-    return dataclasses.replace(cfg, scenario=sc, firmware=fw), capture, notes
+    return notes, (fix.lat_deg, fix.lon_deg, fw_lat, fw_lon)

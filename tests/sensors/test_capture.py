@@ -2,7 +2,8 @@
 import pytest
 
 from hil.config import ConfigError, default_config, loads_config
-from hil.sensors.capture import CaptureError, CapturePlayer, burst_offsets_s, capture_setup, read_capture
+from hil.compose import capture_setup
+from hil.sensors.capture import CaptureError, CapturePlayer, burst_offsets_s, read_capture
 from nmea import frame
 
 GGA = "GPGGA,{t},3333.8820,N,10152.6800,W,1,08,1.0,990.0,M,-22.0,M,,"
