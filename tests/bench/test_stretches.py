@@ -76,3 +76,38 @@ def test_one_call_through_the_periodic_boundaries_gives_the_same_files(tmp_path,
         assert merged[name] == split[name], name
     if sets[0].startswith("ir.roll"):
         assert b'"crashed_at_s": null' not in merged["summary.json"]
+
+
+def test_a_new_passive_source_plugs_in_by_registering_and_changes_no_file(tmp_path, monkeypatch):
+    # A source due every 0.25 s (25 steps of the default 10 ms) that only reads the state:
+    # registered in Bench.sources, it is fired at each of its boundaries (stops inside
+    # the stretches) and, reading only, leaves every output as it was.
+    from hil.bench import Bench
+    from hil.loop.schedule import EverySource
+
+    class Probe(EverySource):
+        active = False
+
+        def __init__(self, world):
+            super().__init__(25)
+            self.world, self.seen = world, []
+
+        def fire(self, stop):
+            self.seen.append((stop.k, stop.t_s, self.world.state[2]))
+
+    sets = ["scenario.duration_s=3"]
+    plain = flown(tmp_path, sets)
+    probes = []
+    real = Bench.sources
+
+    def with_probe(bench, pacing):
+        probes.append(Probe(bench.world))
+        return [*real(bench, pacing), probes[-1]]
+    monkeypatch.setattr(Bench, "sources", with_probe)
+    probed = flown(tmp_path, sets)
+    assert probed == plain
+    seen = probes[0].seen
+    # Boundaries 0, 25, ..., 275 of the 300 (the last boundary ends the flight).
+    assert [k for k, _, _ in seen] == list(range(0, 300, 25))
+    assert [t for _, t, _ in seen] == [k / 100 for k in range(0, 300, 25)]
+    assert len({d for _, _, d in seen}) > 1        # the state it read moved on
