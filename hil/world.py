@@ -42,11 +42,10 @@ class World:
     def __init__(self, cfg, rng=None, n_steps: int | None = None):
         ws = self.setup = compose.world_setup(cfg)
         # The compiled kernel only for a flight long enough to earn its loading back.
-        self._inner_steps, self._inner_segments = jit.kernels_for(n_steps)
+        self._kernels = jit.kernels_for(n_steps)        # (steps, segments)
         self.rng = rng
         self.params = AEROSONDE
         self._packed = self.params.packed
-        self.geoid_sep_m = ws.geoid_sep_m
         self.trim = trim(ws.start_airspeed_mps, altitude_m=ws.start_alt_msl_m, params=self.params)
         if ws.start_trimmed:
             alpha = math.radians(self.trim.alpha_deg)
@@ -76,42 +75,30 @@ class World:
             ws.start_north_m, ws.start_east_m, -h_m, 0.0, theta, psi, u, v_side, w, 0.0, 0.0, 0.0)))
         thrust = self.trim.thrust_n if ws.thrust_n is None else ws.thrust_n
         self.controls = (0.0, elevator, 0.0, float(thrust))
-        self.ir_roll, self.ir_pitch, self.ir_vertical = compose.ir_pairs(cfg)
-        self.ir_nominal = (self.ir_roll, self.ir_pitch, self.ir_vertical)
-        self.set_ir_faults(noise_v=[ws.ir_noise_v] * 3)
+        self.ir = IrChain(compose.ir_pairs(cfg), ws.ir_noise_v)
         self.copilot = Copilot(compose.copilot_params(cfg, elevator_trim_rad=math.radians(self.trim.elevator_deg)))
         self._cp_packed = self.copilot.params.packed
         self.dac = Dac7512Decoder()
         #: Where commands come from when the board gives no DAC frames (telemetry mode).
         self.dac_override_v: tuple[float, float, float, float] | None = None
-        # outputs() of the state and wind they were computed for.
-        self._outputs_of: Any = None
-        self._outputs_wind: Any = None
-        self._outputs: Any = None
+        # outputs() with the state and wind they were computed for.
+        self._outputs: tuple[Any, Any, Any] = (None, None, None)
         # Zero steps: loads (or compiles) the kernel now, not inside the timed loop.
         self.step(0.01, 0)
 
     # -- what the board sees -------------------------------------------------------------
+    @property
+    def geoid_sep_m(self) -> float:
+        """Geoid height above the ellipsoid (m)."""
+        return self.setup.geoid_sep_m
+
     def ir_pair_voltages(self) -> tuple[float, float, float]:
         """Roll, pitch and vertical IR pair outputs (V) at the current attitude."""
-        s = self.state
-        r, p, v = ir_voltages(s[3], s[4], roll=self.ir_roll, pitch=self.ir_pitch,
-                              vertical=self.ir_vertical)
-        b = self.ir_bias_v
-        return r + b[0], p + b[1], v + b[2]
+        return self.ir.voltages(self.state[3], self.state[4])
 
     def set_ir_faults(self, bias_v=(0.0, 0.0, 0.0), vmax_by_pair=None, noise_v=None) -> None:
-        """Fault injection on the IR pairs: a bias (V) added to the roll, pitch and vertical
-        pairs, another Vmax for the pairs named (the others back to nominal), the noise
-        (standard deviation, V) on what the ADC samples."""
-        pairs = dict(zip(("roll", "pitch", "vertical"), self.ir_nominal))
-        for name, vmax_v in (vmax_by_pair or {}).items():
-            pairs[name] = IrPairParams(vmax_v=vmax_v, voffset_v=pairs[name].voffset_v)
-        self.ir_roll, self.ir_pitch, self.ir_vertical = pairs["roll"], pairs["pitch"], pairs["vertical"]
-        self.ir_bias_v = [float(b) for b in bias_v]
-        if noise_v is not None:
-            self.ir_noise_v = list(noise_v)
-        self._ir_packed = pack_ir(self.ir_roll, self.ir_pitch, self.ir_bias_v[0], self.ir_bias_v[1])
+        """Fault injection on the IR pairs (:meth:`IrChain.set_faults`)."""
+        self.ir.set_faults(bias_v, vmax_by_pair, noise_v)
 
     def pressure_v(self) -> float:
         """A0 (V): the pressure sensor chosen in ``[pressure]`` (airspeed or static), within
@@ -130,7 +117,7 @@ class World:
     def adc_voltages(self) -> tuple[float, float, float, float]:
         """A0..A3 pin voltages (V): pressure sensor, roll, pitch, vertical IR pairs."""
         roll_v, pitch_v, vert_v = self.ir_pair_voltages()
-        sigma = self.ir_noise_v
+        sigma = self.ir.noise_v
         if any(sigma) and self.rng is not None:
             # Noise reaches the ADC samples (and so the telemetry) only: the FS-8 filters
             # its own inputs, and the inner loop stays deterministic without it.
@@ -163,8 +150,8 @@ class World:
         the plain-Python classes; see docs/dynamics.md).
         """
         cop = self.copilot
-        self.state, self.controls, cop.loop_state = self._inner_steps(
-            self.state, self.controls, self.wind_ned_mps, self._packed, self._ir_packed,
+        self.state, self.controls, cop.loop_state = self._kernels[0](
+            self.state, self.controls, self.wind_ned_mps, self._packed, self.ir.packed,
             self.dac_outputs_v(), self._cp_packed, cop.loop_state, dt_s, n_steps)
 
     def step_stretches(self, dt_s: float, counts) -> list:
@@ -172,8 +159,8 @@ class World:
         the same bits as one :meth:`step` per stretch. Returns the (state, controls) at
         the end of each stretch; the world is left at the end of the last."""
         cop = self.copilot
-        self.state, self.controls, cop.loop_state, ends = self._inner_segments(
-            self.state, self.controls, self.wind_ned_mps, self._packed, self._ir_packed,
+        self.state, self.controls, cop.loop_state, ends = self._kernels[1](
+            self.state, self.controls, self.wind_ned_mps, self._packed, self.ir.packed,
             self.dac_outputs_v(), self._cp_packed, cop.loop_state, dt_s,
             np.asarray(counts, dtype=np.int64))
         return ends
@@ -185,10 +172,11 @@ class World:
     def outputs(self):
         """Airspeed, angles of attack and sideslip, ground velocity... of the current state
         (:func:`hil.dynamics.eom.outputs`), computed once per state and wind."""
-        if self._outputs_of is not self.state or self._outputs_wind is not self.wind_ned_mps:
-            self._outputs = outputs_tuple(self.state, self.wind_ned_mps, self.params.rho_kg_m3)
-            self._outputs_of, self._outputs_wind = self.state, self.wind_ned_mps
-        return self._outputs
+        of, wind, out = self._outputs
+        if of is not self.state or wind is not self.wind_ned_mps:
+            out = outputs_tuple(self.state, self.wind_ned_mps, self.params.rho_kg_m3)
+            self._outputs = (self.state, self.wind_ned_mps, out)
+        return out
 
     def commanded_angles_deg(self, vmax_v: float, voffset_v: float) -> tuple[float, float]:
         """Pitch and bank commands (deg) the DAC outputs stand for, by inverting eq. 4.4
@@ -200,3 +188,40 @@ class World:
             x = v / span
             return math.degrees(math.asin(max(-1.0, min(1.0, x))))
         return angle(pitch_p - pitch_m), angle(bank_p - bank_m)
+
+
+class IrChain:
+    """The three IR pairs (thesis eq. 4.1) as the world drives them: their nominal
+    parameters, the faults in force (a bias added to each output, another Vmax for some
+    pairs, the noise on what the ADC samples) and the kernel's packed roll and pitch pairs.
+
+    Parameters
+    ----------
+    nominal : tuple of IrPairParams
+        Roll, pitch and vertical pairs of ``[ir]``.
+    noise_v : float
+        ``[ir] noise_v`` (V, standard deviation) on each pair.
+    """
+
+    def __init__(self, nominal: tuple, noise_v: float):
+        self.nominal = nominal
+        self.set_faults(noise_v=[noise_v] * 3)
+
+    def set_faults(self, bias_v=(0.0, 0.0, 0.0), vmax_by_pair=None, noise_v=None) -> None:
+        """A bias (V) added to the roll, pitch and vertical pairs, another Vmax for the
+        pairs named (the others back to nominal), the noise (standard deviation, V) on
+        what the ADC samples (None: as it was)."""
+        pairs = dict(zip(("roll", "pitch", "vertical"), self.nominal))
+        for name, vmax_v in (vmax_by_pair or {}).items():
+            pairs[name] = IrPairParams(vmax_v=vmax_v, voffset_v=pairs[name].voffset_v)
+        self.roll, self.pitch, self.vertical = pairs["roll"], pairs["pitch"], pairs["vertical"]
+        self.bias_v = [float(b) for b in bias_v]
+        if noise_v is not None:
+            self.noise_v = list(noise_v)
+        self.packed = pack_ir(self.roll, self.pitch, self.bias_v[0], self.bias_v[1])
+
+    def voltages(self, phi_rad: float, theta_rad: float) -> tuple[float, float, float]:
+        """Roll, pitch and vertical pair outputs (V) at bank ``phi_rad`` and pitch ``theta_rad``."""
+        r, p, v = ir_voltages(phi_rad, theta_rad, roll=self.roll, pitch=self.pitch, vertical=self.vertical)
+        b = self.bias_v
+        return r + b[0], p + b[1], v + b[2]

@@ -148,7 +148,7 @@ def test_each_gps_key_changes_exactly_its_receiver_setting(section, name):
 # CopilotParams (hil/actuation/copilot.py; limits in radians), [wind] -> the NED wind,
 # [aircraft] thrust -> the thrust control. Each entry: what the world holds.
 def ir_pairs(w):
-    return {f"{p}.{f}": getattr(getattr(w, f"ir_{p}"), f) for p in ("roll", "pitch", "vertical")
+    return {f"{p}.{f}": getattr(getattr(w.ir, p), f) for p in ("roll", "pitch", "vertical")
             for f in ("vmax_v", "voffset_v")}
 
 

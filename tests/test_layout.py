@@ -127,9 +127,6 @@ EXEMPT = {
     # (tests/test_compose.py checks each): split, it would be two records that every
     # caller builds together.
     "GpsConfig": "a flat parameter record",
-    # The airframe's state and the sensor models around it (docs/architecture.md); not
-    # yet split into the airframe and its sensor models.
-    "World": "still to be split",
 }
 
 
