@@ -285,7 +285,7 @@ def board(cfg, run_dir, io_log, wait: bool = True):
     b = cfg.board
     if b.kind == "model":
         from hil.model.board import ModelBoard
-        return ModelBoard(cfg, timeout_s=b.board_timeout_s, io_log=io_log)
+        return ModelBoard(cfg, model_board_setup(cfg), timeout_s=b.board_timeout_s, io_log=io_log)
     stderr_path = run_dir / "board-stderr.log"
     common = {"timeout_s": b.board_timeout_s, "io_log": io_log, "stderr_path": stderr_path}
     if b.kind == "emulated":

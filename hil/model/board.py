@@ -23,7 +23,6 @@ import math
 from typing import TYPE_CHECKING
 
 from hil.boards import BoardHandle
-from hil.compose import model_board_setup
 from hil.earth import LocalFrame
 from hil.link import MemoryLink
 from hil.link import io_protocol as iop
@@ -35,6 +34,7 @@ from hil.model.measurements import (GgaFix, Measurements, NmeaReader, VtgFix, ai
 from hil.sensors.gps import ACLK_HZ, KMH_PER_MPS
 
 if TYPE_CHECKING:
+    from hil.compose import ModelBoardSetup
     from hil.world import World
 
 #: Name in the hello line.
@@ -47,14 +47,16 @@ class ModelFirmware:
     Parameters
     ----------
     cfg : hil.config.BenchConfig
+    setup : hil.compose.ModelBoardSetup
+        What the design takes from the configuration (``hil.compose.model_board_setup``).
     uart0, io : MemoryLink
         The board ends of the two links.
     """
 
-    def __init__(self, cfg, uart0: MemoryLink, io: MemoryLink):
+    def __init__(self, cfg, setup: "ModelBoardSetup", uart0: MemoryLink, io: MemoryLink):
         self.cfg = cfg
         self.uart0, self.io = uart0, io
-        self.setup = setup = model_board_setup(cfg)
+        self.setup = setup
         self.frame = LocalFrame(setup.origin_lat_deg, setup.origin_lon_deg, 0.0)
         self.roll_pair, self.pitch_pair = setup.roll_pair, setup.pitch_pair
         self.pitot, self.thrust_n = setup.pitot, setup.thrust_n
@@ -202,16 +204,17 @@ class ModelBoard(BoardHandle):
     Parameters
     ----------
     cfg : hil.config.BenchConfig
+    setup : hil.compose.ModelBoardSetup
     timeout_s, io_log : as :class:`hil.boards.BoardHandle`
     """
 
     lockstep = True
 
-    def __init__(self, cfg, timeout_s: float = 10.0, io_log=None):
+    def __init__(self, cfg, setup: "ModelBoardSetup", timeout_s: float = 10.0, io_log=None):
         uart0_host, uart0_board = MemoryLink.pair("uart0")
         io_host, io_board = MemoryLink.pair("io")
         super().__init__(uart0_host, io_host, timeout_s, io_log)
-        self.firmware = ModelFirmware(cfg, uart0_board, io_board)
+        self.firmware = ModelFirmware(cfg, setup, uart0_board, io_board)
         self.firmware.hello()
         self.wait_hello()
 

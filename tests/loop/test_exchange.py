@@ -4,6 +4,7 @@ the wire (no uart0 bytes between them) are still told apart (hil/loop/exchange.p
 Driven against the design board (board.kind = "model"): in-process, lock-step, and it
 speaks revision 1 of docs/io-protocol.md as the emulator does.
 """
+from hil.compose import model_board_setup
 from hil.config import loads_config
 from hil.link import io_protocol as iop
 from hil.loop.exchange import BoardExchange
@@ -12,7 +13,7 @@ from hil.model.board import ModelBoard
 
 def model_board(log):
     cfg = loads_config("", "<test>", ["board.kind=model", "output.plots=false"])
-    return ModelBoard(cfg, io_log=lambda d, lines: log.append((d, lines)))
+    return ModelBoard(cfg, model_board_setup(cfg), io_log=lambda d, lines: log.append((d, lines)))
 
 
 def test_two_barriers_with_one_count_are_answered_in_turn():

@@ -5,6 +5,7 @@ import math
 import pytest
 
 from hil.actuation.dac7512 import Dac7512Decoder
+from hil.compose import model_board_setup
 from hil.link import io_protocol as iop
 from hil.model.actuation import command_events, dac_code
 from hil.model.board import ModelBoard
@@ -17,6 +18,10 @@ from hil.telemetry import TelemetryDecoder
 from hil.world import World
 
 from conftest import bench_config
+
+
+def _model_board(cfg) -> ModelBoard:
+    return ModelBoard(cfg, model_board_setup(cfg))
 
 
 def test_pi_model_switches_within_1_s_of_the_emulated_firmware(firmware_run, model_run):
@@ -82,7 +87,7 @@ def test_sensor_inversions_recover_attitude_and_airspeed():
 
 
 def test_io_protocol_hello_reset_and_errors():
-    board = ModelBoard(bench_config("board.kind=model"))
+    board = _model_board(bench_config("board.kind=model"))
     assert board.hello.board == "model" and board.hello.lockstep
     board.send_io_lines([b"T 100\n", b"W what\n", b"S 0\n"])
     got = board.collect(until_sync=0)
@@ -99,7 +104,7 @@ def test_bad_checksum_is_a_finding_and_truth_mode_flies(tmp_path):
     result = run_bench(cfg, tmp_path / "truth")
     assert result.error is None and result.summary["epochs"] == 20
     assert result.summary["waypoint_switches"][0]["t_s"] == pytest.approx(12.0, abs=1.0)
-    board = ModelBoard(bench_config("board.kind=model"))
+    board = _model_board(bench_config("board.kind=model"))
     board.send_uart0(b"$GPVTG,000,T,,M,054.2,N,0100.4,K*00\r\n")
     board.send_io_lines([iop.sync_line(board.uart0_bytes_sent)])
     got = board.collect(until_sync=board.uart0_bytes_sent)
