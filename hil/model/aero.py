@@ -11,6 +11,10 @@ from dataclasses import dataclass
 
 from hil.dynamics.params import AEROSONDE, AircraftParams
 
+#: Start of every design experiment (Appendix B mainScript: VcI = 27.88 m/s, h = 200 m).
+START_AIRSPEED_MPS = 27.88
+START_ALT_M = 200.0
+
 
 @dataclass(frozen=True)
 class DesignAirframe:

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
-from hil.model.experiments import START_AIRSPEED_MPS
+from hil.model.aero import START_AIRSPEED_MPS
 
 if TYPE_CHECKING:
     from hil.model.experiments import ExperimentResult

@@ -25,16 +25,13 @@ from typing import Callable
 
 import numpy as np
 
-from hil.model.aero import DesignAirframe
+from hil.model.aero import START_AIRSPEED_MPS, START_ALT_M, DesignAirframe
 from hil.model.autopilot_fl import FlAutopilot, FlGains, FlInputs
 from hil.model.autopilot_pi import AltitudeHoldPI, HeadingHoldP
 from hil.model.estimation import ClimbRateFilter, HighGainObserver, ObserverInputs, aoa_from_climb_rate
 from hil.model.guidance import wrap_pi
 from hil.model.measurements import truth_measurements
 
-#: Start of every experiment (Appendix B mainScript: VcI = 27.88 m/s, h = 200 m).
-START_AIRSPEED_MPS = 27.88
-START_ALT_M = 200.0
 DT_S = 0.01
 #: Saturations of chapter 6.1.3 and 6.3.
 MAX_BANK_RAD = math.radians(45.0)
