@@ -146,8 +146,8 @@ class World:
         """``n_steps`` physics steps of ``dt_s`` with the DAC outputs held: summing stage,
         co-pilot, then RK4 with forces in every stage.
 
-        The whole chain runs in one compiled kernel when numba is there (bit-identical to
-        the plain-Python classes; see docs/dynamics.md).
+        The whole chain runs in one compiled kernel (the C kernel, or numba's where there is
+        no C compiler), bit-identical to the plain-Python classes; see docs/dynamics.md.
         """
         cop = self.copilot
         self.state, self.controls, cop.loop_state = self._kernels[0](
