@@ -77,15 +77,7 @@ def trim(airspeed_mps: float, altitude_m: float = DEFAULT_TRIM_ALTITUDE_M,
     -------
     TrimResult. Raises ValueError if the solver cannot zero the residuals.
     """
-    for name, value in (("airspeed_mps", airspeed_mps), ("altitude_m", altitude_m),
-                        ("psi_rad", psi_rad)):
-        if not (isinstance(value, (int, float)) and math.isfinite(value)):
-            raise ValueError(f"trim: {name} must be a finite number, got {value!r}")
-    if airspeed_mps <= 0:
-        raise ValueError(f"trim: airspeed_mps must be > 0, got {airspeed_mps!r}")
-    wind = tuple(float(x) for x in wind_ned_mps)
-    if len(wind) != 3:
-        raise ValueError(f"trim: wind_ned_mps must have 3 elements, got {len(wind)}")
+    wind = _checked_inputs(airspeed_mps, altitude_m, psi_rad, wind_ned_mps)
     k = params.packed
     v, h, psi = float(airspeed_mps), float(altitude_m), float(psi_rad)
 
@@ -97,16 +89,7 @@ def trim(airspeed_mps: float, altitude_m: float = DEFAULT_TRIM_ALTITUDE_M,
     key = _SolutionCache.key(v, h, psi, wind, k)
     cached = _CACHE.get(key)
     solved = cached is None
-    if cached is not None:
-        x = cached
-    else:
-        from scipy.optimize import least_squares
-        # Start from the lift balance; the coupled solve then corrects for drag and pitch.
-        qbar_s = params.half_rho_s * v * v
-        alpha0 = (params.mass_kg * params.gravity_m_s2 / qbar_s - params.c_lift_0) / params.c_lift_alpha_per_rad
-        sol = least_squares(residuals, (alpha0, 0.0, 0.1 * params.mass_kg * params.gravity_m_s2),
-                            method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15)
-        x = tuple(float(xi) for xi in sol.x)
+    x = cached if cached is not None else _solve(residuals, params, v)
     alpha, elevator, thrust = x
     worst = max(abs(r) for r in residuals(x))
     if not (worst < 1e-9 and abs(alpha) < math.radians(30) and abs(elevator) < math.radians(60)):
@@ -122,6 +105,31 @@ def trim(airspeed_mps: float, altitude_m: float = DEFAULT_TRIM_ALTITUDE_M,
         controls=Controls(0.0, elevator, 0.0, thrust),
         residual_max=worst,
     )
+
+
+def _checked_inputs(airspeed_mps, altitude_m, psi_rad, wind_ned_mps) -> tuple[float, float, float]:
+    """The wind as three floats, once the inputs are known to be finite (ValueError)."""
+    for name, value in (("airspeed_mps", airspeed_mps), ("altitude_m", altitude_m),
+                        ("psi_rad", psi_rad)):
+        if not (isinstance(value, (int, float)) and math.isfinite(value)):
+            raise ValueError(f"trim: {name} must be a finite number, got {value!r}")
+    if airspeed_mps <= 0:
+        raise ValueError(f"trim: airspeed_mps must be > 0, got {airspeed_mps!r}")
+    wind = tuple(float(x) for x in wind_ned_mps)
+    if len(wind) != 3:
+        raise ValueError(f"trim: wind_ned_mps must have 3 elements, got {len(wind)}")
+    return wind
+
+
+def _solve(residuals, params: AircraftParams, v: float) -> tuple[float, ...]:
+    """(alpha rad, elevator rad, thrust N) zeroing ``residuals``, by Levenberg-Marquardt."""
+    from scipy.optimize import least_squares
+    # Start from the lift balance; the coupled solve then corrects for drag and pitch.
+    qbar_s = params.half_rho_s * v * v
+    alpha0 = (params.mass_kg * params.gravity_m_s2 / qbar_s - params.c_lift_0) / params.c_lift_alpha_per_rad
+    sol = least_squares(residuals, (alpha0, 0.0, 0.1 * params.mass_kg * params.gravity_m_s2),
+                        method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15)
+    return tuple(float(xi) for xi in sol.x)
 
 
 class _SolutionCache:
