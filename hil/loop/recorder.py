@@ -128,7 +128,10 @@ class StatesLog:
         return self._commands[1]
 
     def add(self, t_s: float) -> None:
-        """The row of the state now (at ``t_s``)."""
+        """The row of the state now (at ``t_s``); nothing without the logs (no states.csv
+        to read it)."""
+        if not self.writer.logs:
+            return
         w = self.world
         s = w.state
         out = w.outputs()
@@ -254,14 +257,16 @@ class EpochRows:
 class Interim:
     """Interim summaries for a reader watching the run, or one that is killed: every 10
     epochs, at most once a wall-clock second (a file replaced costs more than ten
-    epochs' logs)."""
+    epochs' logs). None for a run without its logs (``enabled`` False): a run nobody
+    keeps has nobody watching it, and the summary written at its start already says
+    ``"complete": false`` should it be killed."""
 
-    def __init__(self, clock, writer):
-        self.clock, self.writer = clock, writer
+    def __init__(self, clock, writer, enabled: bool = True):
+        self.clock, self.writer, self.enabled = clock, writer, enabled
         self._at = -math.inf        # wall clock of the last one
 
     def maybe(self, epochs_done: int, summary) -> None:
-        if epochs_done % 10 == 0:
+        if self.enabled and epochs_done % 10 == 0:
             now = self.clock.monotonic()
             if now - self._at >= INTERIM_SUMMARY_S:
                 self._at = now
@@ -288,7 +293,7 @@ class EpochRecorder:
         self.downlink = Downlink(cfg.firmware.framing)
         self.findings = Findings()
         self.stats = PatternStats(len(rows.monitor.waypoints_ne_m) - 1)
-        self.interim = Interim(clock, writer)
+        self.interim = Interim(clock, writer, enabled=cfg.output.logs)
         #: The epoch being recorded, None before the first.
         self.epoch: EpochState | None = None
         self.epochs_done = 0

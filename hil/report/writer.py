@@ -112,7 +112,8 @@ _NEWLINES = itertools.repeat(b"\n")
 
 
 class _Discard:
-    """Where a log goes that is not written (``output.logs = false``)."""
+    """Where a log goes that is not written (``output.logs = false``): nothing is
+    written to it (the writer's calls return first), it is only flushed and closed."""
 
     closed = False
 
@@ -135,7 +136,7 @@ class RunWriter:
         Created if missing.
     logs : bool
         False: only summary.json and epochs.csv are written (``output.logs``); the
-        other calls are accepted and go nowhere.
+        other calls are accepted and return before formatting anything.
     """
 
     def __init__(self, run_dir: Path, logs: bool = True):
@@ -147,7 +148,8 @@ class RunWriter:
         self._epochs = csv.writer(self._epochs_fh)
         self._epochs.writerow(EPOCH_COLUMNS)
         self._states_fh = self._log("states.csv", "w")
-        csv.writer(self._states_fh).writerow(STATE_COLUMNS)
+        if logs:
+            csv.writer(self._states_fh).writerow(STATE_COLUMNS)
         self._rx = self._log("uart0-rx.bin", "wb")
         self._tx = self._log("uart0-tx.bin", "wb")
         self._io = self._log("io.log", "wb")
@@ -192,7 +194,7 @@ class RunWriter:
     def state_rows(self, rows: list[tuple]) -> None:
         """Write states.csv rows, each a tuple in :data:`STATE_COLUMNS` order, all of
         them in one formatting operation; the track gets the same points."""
-        if not rows:
+        if not rows or not self.logs:
             return
         flat: list[float] = [v for row in rows for v in row]
         self._states_fh.write((_STATE_LINE * len(rows)) % tuple(flat))
@@ -210,17 +212,21 @@ class RunWriter:
     # -- captures ------------------------------------------------------------------------
     def uart0_rx(self, data: bytes) -> None:
         """Bytes as they went onto the wire to the board (after any injected faults)."""
-        self._rx.write(data)
+        if self.logs:
+            self._rx.write(data)
 
     def uart0_tx(self, data: bytes) -> None:
         """Bytes as they arrived from the board."""
-        self._tx.write(data)
+        if self.logs:
+            self._tx.write(data)
 
     def io_line(self, direction: str, text) -> None:
         """Log io lines, ``direction`` ``>`` (to the board) or ``<``: one line (str or
         bytes) or a list of them, stamped with the current :attr:`io_tick`."""
+        if not self.logs:
+            return
         lines = text if isinstance(text, list) else [text]
-        if lines and self.logs:
+        if lines:
             self._io_pending.append((self.io_tick, direction, lines))
 
     def _write_io(self) -> None:
@@ -243,7 +249,8 @@ class RunWriter:
 
     def nmea(self, sentence: str) -> None:
         """One sentence per line, as sent (CR LF kept), for other NMEA tools."""
-        self._nmea.write(sentence if sentence.endswith("\n") else sentence + "\r\n")
+        if self.logs:
+            self._nmea.write(sentence if sentence.endswith("\n") else sentence + "\r\n")
 
     # -- the rest ------------------------------------------------------------------------
     def write_summary(self, summary: dict) -> None:

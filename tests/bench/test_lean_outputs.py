@@ -48,3 +48,52 @@ def test_logs_off_alone_turns_the_plots_off_too():
     cfg = loads_config("[output]\nlogs = false\n", "lean.toml", [])
     assert cfg.output.logs is False and cfg.output.plots is False
     assert loads_config("", "full.toml", []).output.plots is True
+
+
+def test_logs_off_formats_nothing_nobody_reads(tmp_path, monkeypatch):
+    # Counting wrappers on every step that formats or writes a log (the io.log text, the
+    # states rows and their CSV text, the GPX points, a write to a discarded file) and on
+    # the summaries written: with the logs on each of them runs, with them off none does
+    # and no interim summary is written, and the record is the same.
+    from collections import Counter
+
+    import hil.loop.recorder as recorder_mod
+    import hil.report.writer as writer_mod
+    from hil.report.gpx import GpxTrack
+
+    calls: Counter = Counter()
+    summaries: list[dict] = []
+
+    def count(owner, name):
+        original = getattr(owner, name)
+
+        def counted(*args, **kwargs):
+            calls[name] += 1
+            return original(*args, **kwargs)
+        monkeypatch.setattr(owner, name, counted)
+
+    for owner, name in ((writer_mod._Discard, "write"), (writer_mod.RunWriter, "_write_io"),
+                        (writer_mod.RunWriter, "state_rows"), (GpxTrack, "add"), (recorder_mod, "StateRow")):
+        count(owner, name)
+    real_write_summary = writer_mod.RunWriter.write_summary
+    monkeypatch.setattr(writer_mod.RunWriter, "write_summary",
+                        lambda self, s: summaries.append(s) or real_write_summary(self, s))
+    # A memory board: the same bytes as on ptys (tests/bench/test_link_memory.py), quicker.
+    full = run_bench(config("board.link=memory", "scenario.duration_s=25"), tmp_path / "full")
+    full_calls, full_summaries = Counter(calls), list(summaries)
+    calls.clear()
+    summaries.clear()
+    lean = run_bench(config("board.link=memory", "scenario.duration_s=25", "output.logs=false"), tmp_path / "lean")
+    # With the logs on every counted step ran but the discarded write (there is no
+    # discarded file), and an interim summary was written at epoch 10 (the first one is
+    # never held back by the once-a-second rule).
+    assert all(full_calls[name] > 0 for name in ("_write_io", "state_rows", "add", "StateRow")), full_calls
+    assert any(0 < s.get("epochs", 0) < 25 for s in full_summaries)
+    # With them off: none, and summary.json only at the start and the end.
+    assert sum(calls.values()) == 0, calls
+    assert [s.get("epochs", 0) for s in summaries if 0 < s.get("epochs", 0) < 25] == []
+    got, want = read_summary(lean.run_dir), read_summary(full.run_dir)
+    got["board"].pop("pid"), want["board"].pop("pid")
+    assert {k: v for k, v in got.items() if k not in WALL_CLOCK} == \
+        {k: v for k, v in want.items() if k not in WALL_CLOCK}
+    assert (lean.run_dir / "epochs.csv").read_bytes() == (full.run_dir / "epochs.csv").read_bytes()
