@@ -137,13 +137,25 @@ class Board:
         self._run(self.firmware.main)
 
     def rx(self, data: bytes) -> None:
-        """Bytes on UART0 RX: each goes into RXBUF0, then the RX interrupt runs."""
+        """Bytes on UART0 RX: each goes into RXBUF0, then the RX interrupt runs.
+
+        The bytes the interrupt only stores (most of a sentence) are taken in one go by
+        ``Firmware.usart0_rx_stored``, with the state one interrupt per byte leaves;
+        the others run the interrupt itself.
+        """
         u0, fw = self.mcu.U0, self.firmware
-        isr = fw.usart0_rx
-        for byte in bytes(data):   # the per-byte hot path: _run() inlined
+        isr, stored = fw.usart0_rx, fw.usart0_rx_stored
+        data = bytes(data)
+        i, n = 0, len(data)
+        while i < n:   # the per-byte hot path: _run() inlined
             if self.hung:
                 return
-            u0.RXBUF0 = byte
+            j = stored(data, i)
+            if j > i:
+                i = j
+                continue
+            u0.RXBUF0 = data[i]
+            i += 1
             try:
                 isr()
             except Hang as hang:

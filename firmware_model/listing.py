@@ -380,6 +380,48 @@ class Firmware:
                     self.GPSreceive = 1
                     self.P1.P1OUT = 0x01  # Turn LED off
 
+    def usart0_rx_stored(self, data: bytes, start: int) -> int:
+        """:meth:`usart0_rx` once for each byte of ``data`` from ``start`` on, as far as
+        the interrupt only stores or ignores them; returns the end of the bytes taken
+        (``start``: the next byte needs the interrupt itself).
+
+        Not part of the listing: a shortcut with the same result. The stretch ends before
+        the next ``$`` or ``*`` (the bytes that change ``check``, ``it`` or run the
+        parser); with ``check`` other than ``'T'`` its bytes are ignored; with
+        ``sentenceType`` still filling (``it < 5``) none is taken; otherwise they go to
+        ``GGAsentence[5+count++]`` or ``VTGsentence[5+count++]`` as far as that index is
+        inside the array (no ``out-of-bounds-write``, no ``int-overflow``: an index past
+        the end, or a negative one, is left to the interrupt). RXBUF0 ends holding the
+        last byte taken. An ISR that replaces this one for ``*`` only (the override
+        build's) takes the same bytes.
+        """
+        end = len(data)
+        for special in (b"$"[0], b"*"[0]):
+            k = data.find(special, start, end)
+            if k >= 0:
+                end = k
+        if end == start:
+            return start
+        if self.check == b"T"[0]:
+            if self.it < 5:
+                return start
+            sentenceType = self.sentenceType
+            if (sentenceType[2] == b"G"[0]) | (sentenceType[3] == b"G"[0]) | (sentenceType[4] == b"A"[0]):
+                buf = self.GGAsentence
+            elif (sentenceType[2] == b"V"[0]) | (sentenceType[3] == b"T"[0]) | (sentenceType[4] == b"G"[0]):
+                buf = self.VTGsentence
+            else:
+                buf = None
+            if buf is not None:
+                index = 5 + self.count
+                end = min(end, start + len(buf) - index)
+                if index < 0 or end <= start:
+                    return start
+                buf[index:index + end - start] = data[start:end]
+                self.count += end - start
+        self.U0.RXBUF0 = data[end - 1]
+        return end
+
     def addADCtoOutput(self) -> None:
         output, s = self.output, self.s
         # char o;  (loops 0..4: the same with a signed or unsigned char)
