@@ -149,12 +149,19 @@ class LocalPool(Executor):
         while len(self._slots) < n_slots and not warming:
             self._slots.append(_Slot(self._ctx, siblings=self._slots))
         busy = 0
-        while pending or busy:
+
+        def dispatch() -> int:
+            """Give every idle worker its next task; returns how many were given."""
+            given = 0
             for slot in self._slots:
                 if slot.task is None and pending:
                     slot.task = pending.popleft()
                     slot.conn.send(slot.task)
-                    busy += 1
+                    given += 1
+            return given
+
+        while pending or busy:
+            busy += dispatch()
             # the pipes and the process sentinels, as wait() hands them back
             watch: dict[_ConnectionBase | socket.socket | int, _Slot | None] = {
                 s.conn: s for s in self._slots if s.task is not None}
@@ -187,6 +194,9 @@ class LocalPool(Executor):
                         # its first run is done and a warm worker can be had: swap
                         slot.stop()
                         self._slots[self._slots.index(slot)] = _Slot(self._ctx, siblings=self._slots)
+                    # The worker flies its next run while the caller writes this one's
+                    # rows (results.csv and tracks.jsonl are synced to disk, some ms).
+                    busy += dispatch()
                     yield record
                     continue
                 # The worker died under this task: replace it, retry the task once.
