@@ -129,6 +129,11 @@ class LocalPool(Executor):
         self._slots: list[_Slot] = []
         self._parent_warm = False   # this process has loaded what a run needs
 
+    @property
+    def in_flight(self) -> list[str]:
+        """The ``run_id`` of each task a worker has now (given and not yet returned)."""
+        return [s.task["run_id"] for s in self._slots if s.task is not None]
+
     def run(self, tasks: Iterable[dict]) -> Iterator[dict]:
         pending = deque(dict(t, attempt=1) for t in tasks)
         n_slots = min(self.workers, len(pending))

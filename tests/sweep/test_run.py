@@ -313,3 +313,19 @@ def test_a_sweep_draws_its_own_plots_and_no_run_plots_unless_asked(write_sweep, 
     assert result.exit_code == 1 and len(list((tmp_path / "out" / "runs").iterdir())) == 2   # both kept
     assert not list((tmp_path / "out" / "runs").rglob("*.png"))
     assert result.summary["plots"] and all(Path(p).is_file() for p in result.summary["plots"])
+
+
+def test_a_worker_has_its_next_run_before_the_last_record_is_handed_on(tmp_path):
+    # The caller writes and syncs each record's rows (some ms) while the worker that
+    # returned it already flies the next run. Runs refused at once (no base file) keep it
+    # quick: exit code 2, as a refused configuration is recorded.
+    tasks = [{"index": i, "run_id": f"r{i}", "base": str(tmp_path / "missing.toml"), "overrides": [],
+              "run_dir": str(tmp_path / "runs" / f"r{i}"), "keep": "none"} for i in range(3)]
+    pool = LocalPool(1)
+    seen = []
+    try:
+        for record in pool.run(tasks):
+            seen.append((record["run_id"], record["exit_code"], pool.in_flight))
+    finally:
+        pool.close()
+    assert seen == [("r0", 2, ["r1"]), ("r1", 2, ["r2"]), ("r2", 2, [])]
