@@ -9,7 +9,8 @@ Figures, each best and median of ``--repeat``:
 * a 64-run local sweep on ``--workers`` workers and the same on a two-worker Dask
   LocalCluster (``--keep none --no-plots``), whole commands timed from outside, and the
   per-run overhead of the local sweep: its wall time x workers / runs over one warm
-  run's wall time;
+  run's wall time, and its CPU (workers included) / runs over one warm run's CPU (on a
+  shared machine the wall figure pairs two moments of other load; CPU less so);
 * ``--keep failed`` with plots against ``--keep none --no-plots`` (a 16-run sweep in which
   every run fails a criterion, so that every run is kept and plotted if asked);
 * one ``hil run bench.toml`` with plots off (``--link memory`` where the checkout has it).
@@ -131,7 +132,10 @@ class Tree:
                              f"{proc.stderr.strip()[-500:]}")
         return wall, (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
 
-    def sweep(self, tmp: Path, n_side: int, sets: list, extra: list, link: str = "memory") -> float:
+    def sweep(self, tmp: Path, n_side: int, sets: list, extra: list, link: str = "memory",
+              cpu: list | None = None) -> float:
+        """Wall time of one sweep (s); its CPU (the command and its workers) is appended to
+        ``cpu`` if given."""
         sweep_file = tmp / f"{self.name}-sweep.toml"
         vmax = [round(2.8 + 0.02 * i, 3) for i in range(n_side)]
         wind = [float(i) for i in range(n_side)]
@@ -140,8 +144,10 @@ class Tree:
         out = tmp / f"{self.name}-out"
         shutil.rmtree(out, ignore_errors=True)
         link_args = ["--link", link] if self.has_link else []
-        wall, _ = self.timed(["sweep", str(sweep_file), "--out", str(out), "--progress", "none", *link_args, *extra])
+        wall, used = self.timed(["sweep", str(sweep_file), "--out", str(out), "--progress", "none", *link_args, *extra])
         shutil.rmtree(out, ignore_errors=True)
+        if cpu is not None:
+            cpu.append(used)
         return wall
 
 
@@ -168,6 +174,7 @@ def main(argv=None) -> int:
         print(f"{figure:<48} {tree.name:<16} {text}", flush=True)
 
     warm_wall: dict[str, float] = {}
+    warm_cpu: dict[str, float] = {}
     if "worker" in only:
         for label, overrides in (("emulated", []), ("native record.c", NATIVE)):
             for link in ("pty", "memory"):
@@ -179,22 +186,28 @@ def main(argv=None) -> int:
                     put(f"warm worker CPU-s/run, {label}, {link}", tree, bm(cpu))
                     if label == "emulated":
                         warm_wall[f"{tree.name}-{link}"] = statistics.median(w for _, w in got)
+                        warm_cpu[f"{tree.name}-{link}"] = statistics.median(cpu)
     with tempfile.TemporaryDirectory() as tmp_name:
         tmp = Path(tmp_name)
         if "sweep" in only:
             for tree in trees:
                 base_sets = ["output.plots=false"]
+                local_cpu: list[float] = []
                 local = [tree.sweep(tmp, 8, base_sets, ["--workers", str(args.workers), "--keep", "none",
-                                                        "--no-plots"]) for _ in range(args.repeat)]
+                                                        "--no-plots"], cpu=local_cpu) for _ in range(args.repeat)]
                 put(f"64-run local sweep, {args.workers} workers (s)", tree, bm(local, "{:.2f}"))
                 dask = [tree.sweep(tmp, 8, base_sets, ["--scheduler", "local-dask", "--workers", "2", "--keep",
                                                        "none", "--no-plots"]) for _ in range(args.repeat)]
                 put("64-run Dask LocalCluster sweep, 2 workers (s)", tree, bm(dask, "{:.2f}"))
                 put("Dask / local (median)", tree, f"{statistics.median(dask) / statistics.median(local):.2f}x")
-                single = warm_wall.get(f"{tree.name}-{'memory' if tree.has_link else 'pty'}")
-                if single:
-                    overhead = statistics.median(local) * args.workers / 64 / single - 1
+                key = f"{tree.name}-{'memory' if tree.has_link else 'pty'}"
+                if key in warm_wall:
+                    overhead = statistics.median(local) * args.workers / 64 / warm_wall[key] - 1
                     put("per-run overhead of the local sweep (median)", tree, f"{overhead:.1%}")
+                    # The same in CPU, which other work on a shared machine disturbs less:
+                    # the sweep's CPU (its workers included) per run over a warm run's.
+                    overhead_cpu = statistics.median(local_cpu) / 64 / warm_cpu[key] - 1
+                    put("per-run CPU overhead of the local sweep (median)", tree, f"{overhead_cpu:.1%}")
         if "plots" in only:
             for tree in trees:
                 # A criterion every run fails (at least 99 waypoint switches): every run kept.
