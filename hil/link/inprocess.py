@@ -23,6 +23,13 @@ from hil.link.memory import MemoryLink
 BOARD_PACKAGE = "firmware_model"
 
 
+def load_board_package() -> None:
+    """Import the emulated board's modules now (a sweep's process, before it forks its
+    workers: each would otherwise import them on its first run)."""
+    importlib.import_module(f"{BOARD_PACKAGE}.serve")
+    importlib.import_module(f"{BOARD_PACKAGE}.board")
+
+
 class BoardStartError(Exception):
     """The board could not be made (a bad build, a native library that does not load)."""
 

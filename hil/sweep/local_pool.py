@@ -35,6 +35,8 @@ def warm_up() -> None:
     """Load what every run needs once: the bench's modules and the compiled kernel."""
     import hil.runner  # noqa: F401
     from hil.dynamics import jit
+    from hil.sweep.task import preload
+    preload()
     jit.kernel_for(None)
 
 

@@ -44,6 +44,21 @@ def _track(run_dir: Path) -> list[list[float]]:
     return out[::step]
 
 
+def preload() -> None:
+    """Import what a run imports on its first flight (the loop, its reports, the board
+    package of a memory link): workers forked after this inherit them instead of each
+    spending about 0.2 CPU-s on its first run importing them."""
+    import hil.bench  # noqa: F401
+    import hil.bounded  # noqa: F401
+    import hil.faults  # noqa: F401
+    import hil.guidance  # noqa: F401
+    import hil.report.html  # noqa: F401
+    import hil.report.progress  # noqa: F401
+    import hil.report.summary  # noqa: F401
+    from hil.link.inprocess import load_board_package
+    load_board_package()
+
+
 def run_task(task: dict, warm: bool = True, deliver: Callable[[dict], None] | None = None) -> dict:
     """Fly one run of a sweep and return its record.
 

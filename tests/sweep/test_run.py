@@ -20,6 +20,7 @@ from hil.sweep.spec import SweepError
 from tests.sweep.conftest import GRID_2X2
 
 HIL = [sys.executable, "-m", "hil"]
+REPO = Path(__file__).resolve().parents[2]
 
 
 def rows(out: Path) -> list[dict]:
@@ -329,3 +330,24 @@ def test_a_worker_has_its_next_run_before_the_last_record_is_handed_on(tmp_path)
     finally:
         pool.close()
     assert seen == [("r0", 2, ["r1"]), ("r1", 2, ["r2"]), ("r2", 2, [])]
+
+
+def test_a_warmed_sweep_process_has_imported_what_a_run_imports(tmp_path):
+    # Workers are forked after warm_up: whatever a run would import on its first flight
+    # they should have already, or each pays for it again.
+    script = f"""
+import json, sys
+from hil.sweep.local_pool import warm_up
+from hil.sweep.task import run_task
+warm_up()
+before = set(sys.modules)
+record = run_task({{"index": 0, "run_id": "r0", "base": {str(REPO / "bench.toml")!r}, "keep": "none",
+                   "overrides": ["scenario.duration_s=5"], "link": "memory",
+                   "run_dir": {str(tmp_path / "runs" / "r0")!r}}})
+new = sorted(m for m in set(sys.modules) - before if m.split(".")[0] in ("hil", "firmware_model", "nmea"))
+print(json.dumps([record["exit_code"], new]))
+"""
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    exit_code, new = json.loads(proc.stdout.splitlines()[-1])
+    assert exit_code in (0, 1) and new == []
