@@ -132,3 +132,49 @@ def envelope_limits(cfg):
     return EnvelopeLimits(alpha_min_deg=a.alpha_min_deg, alpha_max_deg=a.alpha_max_deg, beta_max_deg=a.beta_max_deg,
                           airspeed_min_mps=a.airspeed_min_mps, airspeed_max_mps=a.airspeed_max_mps,
                           ground_alt_msl_m=cfg.scenario.ground_alt_msl_m)
+
+
+def run_context(cfg):
+    """The :class:`~hil.groundstation.context.RunContext` of ``[scenario]`` and the altitude
+    set point, as the run's ``summary.json`` will say it."""
+    from hil.earth import LocalFrame
+    from hil.groundstation.context import RunContext, utc_of
+    sc = cfg.scenario
+    frame = LocalFrame(sc.origin_lat_deg, sc.origin_lon_deg, 0.0)
+    return RunContext([tuple(frame.ned_to_geodetic(n, e, 0.0)[:2]) for n, e in sc.waypoints],
+                      float(cfg.firmware.h_d_m), utc_of(f"{sc.start_date}T{sc.start_utc}Z"), sc.name,
+                      float(sc.ground_alt_msl_m))
+
+
+def telemetry_decoder(cfg):
+    """The run's one decoder of the board's downlink (uart0 TX): the firmware's framing,
+    the hemispheres of the first waypoint (the board sends unsigned degrees)."""
+    from hil.telemetry import TelemetryDecoder
+    return TelemetryDecoder(cfg.firmware.framing, *run_context(cfg).hemispheres)
+
+
+def ground_station(cfg):
+    """What ``hil run``'s ground station is built from
+    (:class:`~hil.groundstation.context.RunSetup`): the run's context, the IR pairs'
+    neutral outputs of ``[ir]``, the firmware build and the simulation's settings as the
+    vehicles' parameters."""
+    from hil.groundstation.attitude import IrCalibration
+    from hil.groundstation.context import RunSetup
+    fw, sc = cfg.firmware, cfg.scenario
+    firmware = {
+        "FW_KP_ROLL": fw.kp_roll, "FW_KP_PITCH": fw.kp_pitch, "FW_KI_PITCH": fw.ki_pitch,
+        "FW_MAX_BANK_DEG": fw.max_bank_deg, "FW_MAX_PITCH_DEG": fw.max_pitch_deg,
+        "FW_H_D_M": fw.h_d_m, "FW_TAU_M": fw.tau_m, "FW_CHI_INF_DEG": fw.chi_inf_deg,
+        "FW_VF_EXP": fw.vf_exponent, "FW_SWITCH_THR": fw.switch_threshold,
+        "FW_VMAX_V": fw.vmax_v, "FW_VOFFSET_V": fw.voffset_v}
+    truth = {
+        "SIM_SEED": sc.seed, "SIM_DT_S": sc.dt_s, "WIND_N_MPS": cfg.wind.north_mps,
+        "WIND_E_MPS": cfg.wind.east_mps, "WIND_D_MPS": cfg.wind.down_mps, "IR_NOISE_V": cfg.ir.noise_v,
+        "GPS_NOISE_M": cfg.gps.pos_noise_m}
+    return RunSetup(
+        context=run_context(cfg),
+        calibration=IrCalibration(roll_voffset_v=cfg.ir.roll_voffset_v, pitch_voffset_v=cfg.ir.pitch_voffset_v),
+        firmware_params={k: float(v) for k, v in firmware.items()},
+        truth_params={k: float(v) for k, v in truth.items()},
+        origin_lat_lon_deg=(sc.origin_lat_deg, sc.origin_lon_deg),
+        waypoints_ne_m=tuple((float(n), float(e)) for n, e in sc.waypoints), paced=cfg.board.kind == "emulated")

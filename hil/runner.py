@@ -212,7 +212,7 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
                 pass                                # gone already: close() says how
         if end_reports:
             from hil.groundstation.kml import write_run_kml   # track.kml: docs/ground-station.md
-            write_run_kml(run_dir)
+            write_run_kml(run_dir, bench.recorder.downlink.positions)   # the loop's decoding of the telemetry
         if board is not None:
             board.close(kill=error_seen)
             board = None

@@ -16,6 +16,7 @@ import functools
 import math
 import operator
 import re
+from array import array
 from dataclasses import dataclass, field
 from typing import Callable, Iterator, cast
 
@@ -248,6 +249,38 @@ class Record:
 
 RECORD_COLUMNS = tuple(n for n in Record.__slots__ if n not in ("raw", "kind"))
 CALIBRATION_COLUMNS = ("vmax_code", "vmax_v")
+
+
+def hemispheres(lat_deg: float, lon_deg: float) -> tuple[str, str]:
+    """(lat, lon) hemisphere letters of a point (deg, east positive), for the decoder of a
+    flight near it: the board sends unsigned degrees."""
+    return ("S" if lat_deg < 0 else "N"), ("E" if lon_deg > 0 else "W")
+
+
+def position_of(rec: Record) -> tuple[float, float, float, float]:
+    """``(gps_time_s, lat_deg, lon_deg, alt_msl_m)`` of a record, NaN where it has no value
+    (NULs: before the first GGA)."""
+    nan = math.nan
+    return (nan if rec.gps_time_s is None else float(rec.gps_time_s), nan if rec.lat_deg is None else rec.lat_deg,
+            nan if rec.lon_deg is None else rec.lon_deg, nan if rec.alt_msl_m is None else rec.alt_msl_m)
+
+
+class PositionLog:
+    """:func:`position_of` each record of a flight, kept compact for the tracks drawn at
+    its end (32 bytes a record however long the flight); iterates as the tuples."""
+
+    def __init__(self):
+        self._values = array("d")
+
+    def add(self, rec: Record) -> None:
+        self._values.extend(position_of(rec))
+
+    def __len__(self) -> int:
+        return len(self._values) // 4
+
+    def __iter__(self) -> Iterator[tuple[float, float, float, float]]:
+        v = self._values
+        return zip(v[0::4], v[1::4], v[2::4], v[3::4])
 
 
 def _code_to_v(code: int, ref_v: float) -> float:

@@ -227,7 +227,7 @@ def decode(capture, fmt, framing, lat_hemisphere, lon_hemisphere, mavlink_addres
     with stream:   # closed on every exit, a failed MAVLink start included
         context = None    # the run directory the capture sits in, if any
         if capture != "-" and (mavlink_address is not None or kml_path is not None):
-            from hil.groundstation.session import RunContext
+            from hil.groundstation.context import RunContext
             context = RunContext.from_run_dir(Path(capture).parent)
         records: list[Record] = []
         gs = None

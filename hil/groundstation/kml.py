@@ -24,7 +24,7 @@ from typing import Iterable, Iterator, Sequence
 
 from hil.outfiles import open_output
 from hil.report.gpx import UtcClock, UtcText, utc_text
-from hil.telemetry import Record, SECONDS_PER_DAY, TelemetryDecoder
+from hil.telemetry import Record, SECONDS_PER_DAY, TelemetryDecoder, position_of
 
 KML_NS = "http://www.opengis.net/kml/2.2"
 GX_NS = "http://www.google.com/kml/ext/2.2"
@@ -180,23 +180,22 @@ def telemetry_points(records: Iterable[Record], date: datetime.date) -> list[Tra
     """The records' positions at their GPS time of day on ``date`` (the next day after
     the time of day wraps past midnight). Records without position or time, or with one
     off the globe (a damaged digit: the record has no checksum), are left out."""
-    return list(_telemetry_points(records, date))
+    return list(_telemetry_points(map(position_of, records), date))
 
 
-def _telemetry_points(records: Iterable[Record], date: datetime.date) -> Iterator[TrackPoint]:
+def _telemetry_points(positions: Iterable[tuple[float, float, float, float]],
+                      date: datetime.date) -> Iterator[TrackPoint]:
+    """:func:`telemetry_points` of :func:`hil.telemetry.position_of` tuples."""
     midnight = datetime.datetime.combine(date, datetime.time(), datetime.timezone.utc)
     day, last_tod = 0, None
-    for rec in records:
-        if rec.lat_deg is None or rec.lon_deg is None or rec.gps_time_s is None:
+    for tod, lat, lon, alt in positions:
+        # NaN (no value) fails these comparisons as a value off the globe does.
+        if not (abs(lat) <= 90.0 and abs(lon) <= 180.0 and math.isfinite(tod)):
             continue
-        if not (abs(rec.lat_deg) <= 90.0 and abs(rec.lon_deg) <= 180.0):
-            continue
-        if last_tod is not None and rec.gps_time_s < last_tod - SECONDS_PER_DAY // 2:
+        if last_tod is not None and tod < last_tod - SECONDS_PER_DAY // 2:
             day += 1
-        last_tod = rec.gps_time_s
-        alt = rec.alt_msl_m if rec.alt_msl_m is not None else math.nan
-        yield TrackPoint(midnight + datetime.timedelta(days=day, seconds=rec.gps_time_s),
-                         rec.lat_deg, rec.lon_deg, alt)
+        last_tod = tod
+        yield TrackPoint(midnight + datetime.timedelta(days=day, seconds=tod), lat, lon, alt)
 
 
 def truth_points(states_csv: str | Path, start_utc: datetime.datetime) -> list[TrackPoint]:
@@ -268,15 +267,21 @@ def write_flight_kml(path: str | Path, records: Iterable[Record], date: datetime
                      run_dir: str | Path | None = None, name: str = "flight") -> None:
     """KML of decoded ``records`` and, from a run directory, its truth, waypoints and path.
 
-    ``context`` is a :class:`hil.groundstation.session.RunContext` (or None); the truth
+    ``context`` is a :class:`hil.groundstation.context.RunContext` (or None); the truth
     comes from ``run_dir/states.csv`` when ``context`` has a start time.
     """
+    _write_flight(Path(path), map(position_of, records), date, context, run_dir, name)
+
+
+def _write_flight(path: Path, positions: Iterable[tuple[float, float, float, float]], date: datetime.date,
+                  context, run_dir: str | Path | None, name: str) -> None:
+    """:func:`write_flight_kml` of the records' :func:`hil.telemetry.position_of` tuples."""
     tracks: list[tuple[str, str, Iterable[_TimedRow]]] = []
     if context is not None and context.start_utc is not None and run_dir is not None:
         tracks.append(("truth (flown)", "truth", _truth_track(Path(run_dir) / "states.csv", context.start_utc)))
-    tracks.append(("telemetry", "telemetry", _timed_rows(_telemetry_points(records, date))))
+    tracks.append(("telemetry", "telemetry", _timed_rows(_telemetry_points(positions, date))))
     wps = list(context.waypoints_lat_lon) if context is not None else []
-    _write_document(Path(path), name, tracks, _grouped_waypoints(wps), wps,
+    _write_document(path, name, tracks, _grouped_waypoints(wps), wps,
                     context.h_d_m if context is not None else None)
 
 
@@ -299,14 +304,20 @@ def iter_capture(path: str | Path, hemispheres: tuple[str, str] = ("N", "W"),
     yield from (i for i in dec.flush() if isinstance(i, Record))
 
 
-def write_run_kml(run_dir: str | Path) -> Path:
-    """Write ``track.kml`` of a run directory from ``summary.json``, ``states.csv`` and
-    ``uart0-tx.bin``; a run without them gets a valid KML with what there is."""
-    from hil.groundstation.session import RunContext
+def write_run_kml(run_dir: str | Path, positions: Iterable[tuple[float, float, float, float]] | None = None) -> Path:
+    """Write ``track.kml`` of a run directory from ``summary.json``, ``states.csv`` and the
+    telemetry; a run without them gets a valid KML with what there is.
+
+    ``positions`` are the run's records as its loop decoded them (a
+    :class:`hil.telemetry.PositionLog`); None: decoded from ``uart0-tx.bin`` (a run
+    directory on disk, e.g. one whose run was interrupted).
+    """
+    from hil.groundstation.context import RunContext
     run_dir = Path(run_dir)
     ctx = RunContext.from_run_dir(run_dir) or RunContext()
     start = ctx.start_utc or datetime.datetime(1970, 1, 1, tzinfo=datetime.timezone.utc)
-    records = iter_capture(run_dir / "uart0-tx.bin", ctx.hemispheres)
+    if positions is None:
+        positions = map(position_of, iter_capture(run_dir / "uart0-tx.bin", ctx.hemispheres))
     out = run_dir / TRACK_KML
-    write_flight_kml(out, records, start.date(), ctx, run_dir, name=ctx.name or run_dir.name)
+    _write_flight(out, positions, start.date(), ctx, run_dir, name=ctx.name or run_dir.name)
     return out

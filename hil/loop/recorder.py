@@ -16,11 +16,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hil import compose
 from hil.envelope import EnvelopeMonitor
 from hil.loop.rows import StateRow
 from hil.report.summary import FlightResult, PatternStats
 from hil.report.writer import EpochRow
-from hil.telemetry import Calibration, TelemetryDecoder
+from hil.telemetry import Calibration, PositionLog, Record, TelemetryDecoder
 
 #: Wall-clock seconds at least between two interim summaries (every 10 epochs otherwise).
 INTERIM_SUMMARY_S = 1.0
@@ -69,34 +70,47 @@ class Findings:
 
 
 class Downlink:
-    """The board's uart0 TX as the ground station receives it, decoded once.
+    """The board's uart0 TX as the ground station receives it, decoded once for the whole
+    run: the epochs' rows, the ground station (:class:`hil.groundstation.session.RunGroundStation`),
+    the track of the KML and the summary all take what it decoded, none reads
+    ``uart0-tx.bin`` again.
 
     Parameters
     ----------
-    framing : str
-        ``[firmware] framing``.
+    decoder : hil.telemetry.TelemetryDecoder
+        :func:`hil.compose.telemetry_decoder`.
     """
 
-    def __init__(self, framing: str):
-        self.decoder = TelemetryDecoder(framing=framing)
+    def __init__(self, decoder: TelemetryDecoder):
+        self.decoder = decoder
         self.tx_hash = hashlib.sha256()
         self.records = 0
-        self.in_epoch: list = []        # this epoch's records
+        self.items: list[Record | Calibration] = []      # this epoch's records and calibration packets
+        #: The items of the last epoch ended, for the hooks called after it.
+        self.last_epoch_items: list[Record | Calibration] = []
         self.calibrations: list[dict] = []
+        self.positions = PositionLog()  # every record's, for the KML's telemetry track
         self.silent_fixes = 0           # fixes in a row without a record
 
-    def feed(self, t_s: float, data: bytes) -> list:
+    def feed(self, t_s: float, data: bytes) -> list[Record]:
         """Take bytes that arrived at ``t_s``; returns the telemetry records completed."""
         self.tx_hash.update(data)
+        items = self.decoder.feed(data)
+        self.items.extend(items)
         out = []
-        for rec in self.decoder.feed(data):
+        for rec in items:
             if isinstance(rec, Calibration):
                 self.calibrations.append({"t_s": round(t_s, 3), "vmax_code": rec.vmax_code})
                 continue
+            self.positions.add(rec)
             out.append(rec)
         self.records += len(out)
-        self.in_epoch.extend(out)
         return out
+
+    def end_epoch(self) -> list[Record]:
+        """The records of the epoch ending; its items become :attr:`last_epoch_items`."""
+        self.last_epoch_items, self.items = self.items, []
+        return [i for i in self.last_epoch_items if isinstance(i, Record)]
 
 
 class StatesLog:
@@ -285,7 +299,7 @@ class EpochRecorder:
 
     def __init__(self, cfg, writer, rows: EpochRows, states: StatesLog, envelope: EnvelopeMonitor, clock):
         self.cfg, self.writer, self.rows, self.states, self.envelope = cfg, writer, rows, states, envelope
-        self.downlink = Downlink(cfg.firmware.framing)
+        self.downlink = Downlink(compose.telemetry_decoder(cfg))
         self.findings = Findings()
         self.stats = PatternStats(len(rows.monitor.waypoints_ne_m) - 1)
         self.interim = Interim(clock, writer)
@@ -305,7 +319,7 @@ class EpochRecorder:
         """Write the row of :attr:`epoch` (``summary``: see :meth:`flush_logs`)."""
         epoch, dl = self.epoch, self.downlink
         assert epoch is not None        # an epoch has begun
-        tlm, dl.in_epoch = dl.in_epoch, []
+        tlm = dl.end_epoch()
         findings, self.findings.in_epoch = self.findings.in_epoch, 0
         if epoch.fix_sent and not tlm and not self.rows.silence_expected(epoch.t_s):
             dl.silent_fixes += 1

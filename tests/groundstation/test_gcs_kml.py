@@ -225,7 +225,7 @@ def test_run_truth_track_is_what_write_kml_writes_of_its_points(tmp_path, start)
     # A run's track.kml takes the truth rows with their time already formatted (no
     # datetime per point): the same text as write_kml of truth_points' TrackPoints.
     from hil.groundstation.kml import truth_points, write_flight_kml
-    from hil.groundstation.session import RunContext
+    from hil.groundstation.context import RunContext
     rows = ["t_s,lat_deg,lon_deg,alt_msl_m"] + [f"{0.1 * i:.1f},33.{i:04d},-101.{i:04d},{992 + i * 0.01:.2f}"
                                                  for i in range(25)]
     rows[5] = '"0.4",33.5,-101.5,'                   # quoted, no altitude

@@ -2,15 +2,19 @@
 
 Two 14 s runs of the default bench against the emulated board, with an IR bias window and
 garbage on the board's TX line: one with the ground-station hook (MAVLink to a scripted
-receiver, paced at real time on a simulated clock), one without. References: the run's
-own files (states.csv for the truth, uart0-tx.bin decoded for the telemetry, summary.json
-for the waypoints), which the hook only reads.
+receiver, paced at real time on a simulated clock), one without; and the watched run again
+with ``output.logs = false`` (no uart0-tx.bin written). References: the run's own files
+(states.csv for the truth, uart0-tx.bin decoded here for the telemetry, summary.json for
+the waypoints). A run decodes its telemetry once: the hook, track.kml and the summary
+take the loop's decoding of the downlink (a second decoder made during a run fails it).
 """
+import contextlib
 import json
 import math
 import subprocess
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 from pymavlink.dialects.v20 import common as mav
@@ -43,19 +47,45 @@ def config(*overrides):
     return loads_config(text, "bench.toml", [f"scenario.duration_s={DURATION_S}", "output.plots=false", *overrides])
 
 
+@contextlib.contextmanager
+def one_decoding():
+    """Fails (AssertionError) unless the block makes exactly one TelemetryDecoder: the
+    run's own, which every consumer of the telemetry shares."""
+    made = []
+    real_init = TelemetryDecoder.__init__
+
+    def counted(self, *args, **kwargs):
+        made.append(self)
+        real_init(self, *args, **kwargs)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(TelemetryDecoder, "__init__", counted)
+        yield
+    assert len(made) == 1, f"the run decoded its telemetry {len(made)} times"
+
+
+def watched_run(cfg, run_dir):
+    """A run with the hook: MAVLink to a scripted receiver, paced on a simulated clock."""
+    rx = Receiver(script=True)
+    clock = FakeClock(on_sleep=rx.drain)
+    with one_decoding():
+        hook = RunGroundStation(cfg, run_dir, rx.address, pace=1.0, clock=clock)
+        result = run_bench(cfg, run_dir, on_epoch=hook)
+        hook.close(result)
+    rx.drain()
+    return rx, clock, result
+
+
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
     cfg = config()
-    watched, plain = tmp_path_factory.mktemp("watched"), tmp_path_factory.mktemp("plain")
-    rx = Receiver(script=True)
-    clock = FakeClock(on_sleep=rx.drain)
-    hook = RunGroundStation(cfg, watched, rx.address, pace=1.0, clock=clock)
-    result = run_bench(cfg, watched, on_epoch=hook)
-    hook.close(result)
-    rx.drain()
-    plain_result = run_bench(cfg, plain)
+    watched, plain, blind = (tmp_path_factory.mktemp(n) for n in ("watched", "plain", "blind"))
+    rx, clock, result = watched_run(cfg, watched)
+    with one_decoding():
+        plain_result = run_bench(cfg, plain)
+    blind_rx, _, blind_result = watched_run(config("output.logs=false"), blind)
+    blind_rx.close()
     yield {"dir": watched, "plain": plain, "rx": rx, "clock": clock, "result": result,
-           "plain_result": plain_result}
+           "plain_result": plain_result, "blind": blind, "blind_result": blind_result}
     rx.close()
 
 
@@ -74,6 +104,16 @@ def test_pacing_changes_the_wall_clock_only(runs):
     # Real time on the simulated clock: 13 s between the first and the last epoch's end.
     assert sum(runs["clock"].sleeps) == pytest.approx(DURATION_S - 1.0, abs=1e-9)
     assert not (p / "mavlink.tlog").exists()
+
+
+def test_the_ground_station_needs_no_capture_on_disk(runs):
+    """Without uart0-tx.bin (output.logs = false) the ground station sends the same bytes:
+    the telemetry vehicle, its rejected-bytes texts and the calibration come from the
+    loop's decoding, not from the file."""
+    b = runs["blind"]
+    assert runs["blind_result"].error is None and not (b / "uart0-tx.bin").exists()
+    assert (b / "mavlink.tlog").read_bytes() == (runs["dir"] / "mavlink.tlog").read_bytes()
+    assert runs["blind_result"].summary["uart0_tx_sha256"] == runs["result"].summary["uart0_tx_sha256"]
 
 
 def test_truth_is_a_second_vehicle_where_states_csv_says(runs):
@@ -162,17 +202,18 @@ def test_the_run_tlog_reads_back_as_sent(runs):
 
 
 class _Bench:
-    """What the hook reads of a Bench: its last epoch row, the truth at the fix, findings."""
+    """What the hook reads of a Bench: its last epoch row, the truth at the fix, findings,
+    the recorder's downlink (the decoded telemetry)."""
 
     def __init__(self):
         self.last_epoch_row, self.findings = None, []
         self.fix_truth = {"psi_rad": 0.0, "p_rad_s": 0.0, "q_rad_s": 0.0, "r_rad_s": 0.0, "airspeed_mps": 28.0,
                           "vn_mps": 28.0, "ve_mps": 0.0, "vd_mps": 0.0}
+        self.recorder = SimpleNamespace(downlink=SimpleNamespace(last_epoch_items=[]))
 
 
 def test_findings_and_faults_become_status_texts(tmp_path, receiver, clock):
     cfg = config()
-    (tmp_path / "uart0-tx.bin").write_bytes(b"")
     hook = RunGroundStation(cfg, tmp_path, receiver.address, clock=clock)
     bench = _Bench()
     row = {"t_s": 0.0, "north_m": 0.0, "east_m": 0.0, "alt_msl_m": 992.0, "phi_deg": 0.0, "theta_deg": 0.0,
@@ -191,6 +232,28 @@ def test_findings_and_faults_become_status_texts(tmp_path, receiver, clock):
     assert texts[-1] == (mav.MAV_SEVERITY_WARNING, "run ended: interrupted")
     first = receiver.of("GLOBAL_POSITION_INT", sysid=2)[0]
     assert first.vx == 2800 and first.vy == 0      # the fix instant's 28 m/s northwards (cm/s)
+
+
+def test_the_hook_sends_the_items_it_is_given(tmp_path, receiver, clock):
+    """Records handed over by the loop, with no capture in the run directory: 7 bytes of
+    noise, then the first record of the golden flight (telemetry_streams.TEXTS: 33 deg
+    33.8820 min N, 101 deg 52.6800 min W, 990.0 m)."""
+    from telemetry_streams import TEXTS, assemble
+    from hil.telemetry import TelemetryDecoder
+    items = TelemetryDecoder().feed(b"\x55" * 7 + assemble(TEXTS))
+    hook = RunGroundStation(config(), tmp_path, receiver.address, clock=clock)
+    bench = _Bench()
+    bench.recorder.downlink.last_epoch_items = items
+    bench.last_epoch_row = {"t_s": 0.0, "north_m": 0.0, "east_m": 0.0, "alt_msl_m": 992.0, "phi_deg": 0.0,
+                            "theta_deg": 0.0, "course_deg": 0.0, "faults": "", "waypoint_index": 0}
+    hook(bench, 1)
+    hook.close("interrupted")
+    receiver.drain()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mavlink.tlog"]
+    (raw,) = receiver.of("GPS_RAW_INT")
+    # GPS_RAW_INT holds degE7 and mm: the record's 33 + 33.882/60 deg, -(101 + 52.68/60) deg.
+    assert (raw.lat, raw.lon, raw.alt) == (round((33 + 33.882 / 60) * 1e7), round(-(101 + 52.68 / 60) * 1e7), 990_000)
+    assert (mav.MAV_SEVERITY_WARNING, "telemetry: 7 bytes rejected before byte 7") in receiver.texts()
 
 
 def test_pace_needs_the_emulated_board(tmp_path):
