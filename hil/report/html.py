@@ -1,17 +1,21 @@
 """``report.html``: one self-contained page per run directory, for a CI artifact.
 
-Everything is in the file: styles inline, the two plots as base64 PNG, no scripts and
-no network address, so the page opens the same from a downloaded artifact, a file
-manager or a CI system's artifact browser. Links to the files beside it are relative.
-The page is drawn from the run directory alone (``summary.json``, ``properties.json``,
-the PNGs), so ``hil plot RUN_DIR`` redraws it; figures come from
-:mod:`hil.report.format` and read as in the terminal and the JUnit report.
+Everything is in the file: styles inline, the two plots as base64 PNG, the run's other
+files gzip-compressed (up to :data:`EMBED_TOTAL_MAX_BYTES` in all), no network address,
+so the page opens the same from a downloaded artifact, a file manager, a mail or a CI
+system's artifact browser. Its one script saves a file carried in the page when its link
+is clicked (the browser's ``DecompressionStream``); without it, or for a file over the
+limit, the link opens the file beside the page (a relative link). The page is drawn from
+the run directory alone (``summary.json``, ``properties.json``, the PNGs), so ``hil plot
+RUN_DIR`` redraws it; figures come from :mod:`hil.report.format` and read as in the
+terminal and the JUnit report.
 """
 from __future__ import annotations
 
 import base64
 import json
 import os
+import zlib
 from html import escape
 from pathlib import Path
 
@@ -26,9 +30,13 @@ _TIMING_LABELS = ("simulated time", "wall-clock time", "real-time factor", "boar
 #: Properties that say what was flown (the figures are in Summary).
 _IDENTITY_KEYS = ("scenario", "scenario_file", "config", "seed", "firmware_build", "board", "uart0_tx_sha256",
                   "start_utc", "wind_ned_mps", "gps_pos_noise_m", "ir_noise_v")
-#: Files up to this size are carried in the page itself (data: links), so that its
-#: Files section still opens them when report.html is kept or sent on its own.
-EMBED_MAX_BYTES = 64 * 1024
+#: The run's files carried in the page (gzip, then base64) take at most this much of it,
+#: the smallest files first: all of a 1-hour run's fit, and a page stays mailable (under
+#: 10 MB with its plots); the files past it are said to be beside the page.
+EMBED_TOTAL_MAX_BYTES = 8 * 1024 * 1024
+#: zlib's fastest level: a 1-hour run's 22 MB of files in 0.3 s to 4.3 MB (level 6:
+#: 1.3 s, 3.7 MB), so that the page costs a long run no time worth the bytes saved.
+GZIP_LEVEL = 1
 #: The plots embedded, in order, with their captions.
 PLOTS = (("ground_track.png", "Ground track: the path, its waypoints, the track flown and the waypoint switches"),
          ("fig7_4.png", "Course, altitude, bank, pitch and cross-track error against time (as thesis fig. 7.4)"))
@@ -96,20 +104,105 @@ def _size(n: int) -> str:
     return f"{size:.1f} GiB"  # pragma: no cover - unreachable
 
 
-def _file_link(path: Path) -> str:
-    """A Files entry: a data: link (with the name to save it as) for a small file, a
-    link relative to the page for the others."""
-    size = path.stat().st_size
-    if size <= EMBED_MAX_BYTES:
-        try:
-            href = "data:application/octet-stream;base64," + base64.b64encode(path.read_bytes()).decode("ascii")
-        except OSError:
-            href = path.name
-        where = "in this page"
+def _gzip_within(path: Path, max_bytes: int) -> bytes | None:
+    """The gzip (RFC 1952) of a file, or None when it comes to more than ``max_bytes``
+    (reading and compressing stop there). The same file gives the same bytes: zlib's
+    gzip header carries no name and no time."""
+    z = zlib.compressobj(GZIP_LEVEL, zlib.DEFLATED, 16 + zlib.MAX_WBITS)
+    parts, n = [], 0
+    with open(path, "rb") as fh:
+        while chunk := fh.read(1 << 20):
+            parts.append(z.compress(chunk))
+            n += len(parts[-1])
+            if n > max_bytes:
+                return None
+    parts.append(z.flush())
+    return b"".join(parts) if n + len(parts[-1]) <= max_bytes else None
+
+
+def _carried(files: list[Path], shown: set[str]) -> tuple[dict[str, str], list[Path]]:
+    """The files carried in the page, name -> base64 of their gzip, the smallest first
+    while the total stays within :data:`EMBED_TOTAL_MAX_BYTES`; and the files left out
+    (from the first that does not fit on). ``shown``: the plots the page shows already,
+    whose links save the image."""
+    carried: dict[str, str] = {}
+    left: list[Path] = []
+    room = EMBED_TOTAL_MAX_BYTES
+    for path in sorted((p for p in files if p.name not in shown), key=lambda p: (p.stat().st_size, p.name)):
+        gz = None
+        if not left:
+            try:
+                gz = _gzip_within(path, room // 4 * 3)     # base64: 4 characters for 3 bytes
+            except OSError:
+                pass
+        if gz is None:
+            left.append(path)
+            continue
+        carried[path.name] = base64.b64encode(gz).decode("ascii")
+        room -= len(carried[path.name])
+    return carried, left
+
+
+def _file_link(path: Path, carried: dict[str, str], shown: set[str]) -> str:
+    """A Files entry: a link that saves the copy in the page (``data-gz``: the gzip's
+    base64; ``data-img``: a plot's image) and, without the script, opens the file beside
+    the page; or, for a file not carried, the relative link and where the file is."""
+    name, size = escape(path.name), path.stat().st_size
+    if path.name in carried:
+        data, where = f' data-gz="{carried[path.name]}"', "in this page"
+    elif path.name in shown:
+        data, where = f' data-img="plot-{name}"', "in this page (the plot above)"
     else:
-        href, where = path.name, "beside it"
-    return (f'<li><a href="{escape(href)}" download="{escape(path.name)}">{escape(path.name)}</a> '
+        data, where = "", "not in this page: beside report.html in the run directory"
+    return (f'<li><a href="{name}" download="{name}"{data}>{name}</a> '
             f'<span class="muted">{_size(size)}, {where}</span></li>')
+
+
+#: Saves a file carried in the page when its link is clicked: the bytes of ``data-gz``
+#: (gzip, base64) or of the plot ``data-img`` names, as a download of the link's name.
+#: Where DecompressionStream is missing, the link opens the file beside the page.
+_SAVE_SCRIPT = """
+document.addEventListener("click", async (event) => {
+  const link = event.target.closest("a[data-gz], a[data-img]");
+  if (!link || !("DecompressionStream" in window)) return;
+  event.preventDefault();
+  const gz = link.dataset.gz;
+  const text = gz !== undefined ? gz : document.getElementById(link.dataset.img).src.split(",")[1];
+  let blob = new Blob([Uint8Array.from(atob(text), (c) => c.charCodeAt(0))]);
+  if (gz !== undefined) {
+    blob = await new Response(blob.stream().pipeThrough(new DecompressionStream("gzip"))).blob();
+  }
+  const url = URL.createObjectURL(new Blob([blob], {type: "application/octet-stream"}));
+  const save = document.createElement("a");
+  save.href = url;
+  save.download = link.getAttribute("download");
+  document.body.append(save);
+  save.click();
+  save.remove();
+  setTimeout(() => URL.revokeObjectURL(url), 60000);
+});
+"""
+
+
+def _files_section(run_dir: Path, shown: set[str]) -> str:
+    """Every file of the run directory (report.html aside), carried in the page as far
+    as :data:`EMBED_TOTAL_MAX_BYTES` goes; what is not is said plainly, with its size."""
+    files = sorted(p for p in run_dir.iterdir() if p.is_file() and not p.name.endswith(".tmp")
+                   and p.name != REPORT_HTML) if run_dir.is_dir() else []
+    if not files:
+        return _empty("none")
+    carried, left = _carried(files, shown)
+    cap = _size(EMBED_TOTAL_MAX_BYTES)
+    out = [f"<p>In {escape(str(run_dir))}. A click saves the file. The files marked <i>in this page</i> are "
+           f"carried in it (gzip-compressed, up to {cap} of files, the smallest first), so they are there when "
+           "report.html is kept or mailed on its own; this needs a browser with DecompressionStream (Chrome and "
+           "Edge 80, Firefox 113, Safari 16.4 or later), elsewhere a link opens the file beside the page.</p>"]
+    if left:
+        out.append(f"<p><b>Not in this page</b> (over the {cap} it takes for files): "
+                   + ", ".join(f"{escape(p.name)} ({_size(p.stat().st_size)})" for p in left)
+                   + f". They are only beside report.html, in {escape(str(run_dir))}.</p>")
+    out.append("<ul>\n" + "\n".join(_file_link(p, carried, shown) for p in files) + "\n</ul>")
+    return "\n".join(out)
 
 
 def _native_body(native: dict) -> str:
@@ -226,27 +319,22 @@ def render_report(run_dir: Path | str) -> str:
                           "<ul>" + "".join(f"<li>{escape(t)}</li>" for t in faults) + "</ul>"
                           if faults else _empty("none")))
 
-    figures = []
+    figures, shown = [], set()
     for name, caption in PLOTS:
         uri = _png_data_uri(run_dir / name)
         if uri:
-            figures.append(f'<figure><img alt="{escape(name)}" src="{uri}">'
+            shown.add(name)
+            figures.append(f'<figure><img id="plot-{escape(name)}" alt="{escape(name)}" src="{uri}">'
                            f"<figcaption>{escape(caption)} ({escape(name)})</figcaption></figure>")
     parts.append(_section("plots", "Plots", "\n".join(figures) if figures else
                           _empty("no plots in this directory (output.plots = false, or the run had no epoch); "
                                  "hil plot RUN_DIR draws them")))
 
-    files = sorted(p for p in run_dir.iterdir() if p.is_file() and not p.name.endswith(".tmp")) \
-        if run_dir.is_dir() else []
-    links = "\n".join(_file_link(p) for p in files if p.name != REPORT_HTML)
-    parts.append(_section("files", "Files", (
-        f"<p>In {escape(str(run_dir))}. Files up to {EMBED_MAX_BYTES // 1024} KiB are in this page as well "
-        "(they open when it is kept on its own); the others open beside it.</p>"
-        f"<ul>\n{links}\n</ul>") if links else _empty("none")))
+    parts.append(_section("files", "Files", _files_section(run_dir, shown)))
 
     return ("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
             f"<title>{escape(title)}</title>\n<style>{_CSS}</style>\n</head>\n<body>\n"
-            + "\n".join(parts) + "\n</body>\n</html>\n")
+            + "\n".join(parts) + f"\n<script>{_SAVE_SCRIPT}</script>\n</body>\n</html>\n")
 
 
 def write_report(run_dir: Path | str) -> Path:

@@ -3,6 +3,7 @@ the run gives the same files as one kernel call per stretch (docs/bench.md, loop
 from __future__ import annotations
 
 import base64
+import gzip
 import re
 import shutil
 
@@ -20,13 +21,13 @@ WALL = re.compile(rb'"(pid|wall_seconds|real_time_factor|startup_seconds|wall_s|
                   rb'|timing[^"]*|lateness[^"]*)": [^,\n}]*')
 HTML_WALL = re.compile(rb'<tr><td>(wall-clock time|real-time factor|board start-up)</td>'
                        rb'<td class="num">[^<]*</td></tr>')
-# report.html carries small files (summary.json among them) as data: links, and their sizes.
-DATA_URI = re.compile(rb'href="data:[^;"]*;base64,([^"]*)"')
+# report.html carries the files (summary.json among them) gzip-compressed, and their sizes.
+DATA_GZ = re.compile(rb'data-gz="([^"]*)"')
 FILE_SIZE = re.compile(rb'<span class="muted">[^<]*, (in this page|beside it)</span>')
 
 
 def _no_wall(data: bytes) -> bytes:
-    data = DATA_URI.sub(lambda m: b'href="' + _no_wall(base64.b64decode(m.group(1))) + b'"', data)
+    data = DATA_GZ.sub(lambda m: b'data-gz="' + _no_wall(gzip.decompress(base64.b64decode(m.group(1)))) + b'"', data)
     return FILE_SIZE.sub(b"", HTML_WALL.sub(b"", WALL.sub(lambda m: b'"' + m.group(1) + b'": X', data)))
 
 

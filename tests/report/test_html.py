@@ -1,5 +1,6 @@
 """report.html: written in every run directory, self-contained, redrawn by hil plot."""
 import base64
+import gzip
 import json
 from html.parser import HTMLParser
 
@@ -11,7 +12,7 @@ from click.testing import CliRunner
 from hil.cli import main
 from hil.config import loads_config
 from hil.report.format import criteria_texts, figure_text
-from hil.report.html import EMBED_MAX_BYTES, REPORT_HTML, render_report, write_report
+from hil.report.html import REPORT_HTML, render_report, write_report
 from hil.runner import run_bench
 
 REPO = Path(__file__).resolve().parents[2]
@@ -86,21 +87,43 @@ def test_every_section_is_there(flown):
 def test_nothing_outside_the_file(flown):
     result, page = flown
     tags = [t for t, _ in page.tags]
-    assert "script" not in tags and "link" not in tags and "iframe" not in tags
+    assert "link" not in tags and "iframe" not in tags
+    # One script, in the page: it saves the files carried in it (test_html_alone.py runs it).
+    assert [attrs for tag, attrs in page.tags if tag == "script"] == [{}]
+    images = {attrs["id"]: attrs["src"] for tag, attrs in page.tags if tag == "img"}
     for tag, attrs in page.tags:
-        for name in ("src", "href"):
-            value = attrs.get(name)
-            if value is None:
-                continue
-            if name == "src":
-                assert value.startswith("data:image/png;base64,"), value
-            elif value.startswith("data:"):   # a small file carried in the page, byte for byte
-                data = base64.b64decode(value.split(",", 1)[1])
-                assert data == (result.run_dir / attrs["download"]).read_bytes()
-                assert len(data) <= EMBED_MAX_BYTES
-            else:   # a larger file beside the report
-                assert "/" not in value and ":" not in value and (result.run_dir / value).is_file(), value
-                assert (result.run_dir / value).stat().st_size > EMBED_MAX_BYTES
+        if "src" in attrs:
+            assert attrs["src"].startswith("data:image/png;base64,"), attrs["src"]
+        if "href" not in attrs:
+            continue
+        name = attrs["href"]     # the file beside the report, for a browser without the script
+        assert "/" not in name and ":" not in name and (result.run_dir / name).is_file(), name
+        assert attrs["download"] == name
+        if "data-gz" in attrs:      # carried in the page: gzip, base64, byte for byte
+            assert gzip.decompress(base64.b64decode(attrs["data-gz"])) == (result.run_dir / name).read_bytes()
+        else:                       # a plot: the image shown above
+            assert base64.b64decode(images[attrs["data-img"]].split(",", 1)[1]) == (result.run_dir / name).read_bytes()
+
+
+def test_files_past_the_limit_are_said_to_be_beside_the_page(flown, monkeypatch):
+    """With room for a few KiB only, the smallest files are carried and every other one
+    is named, with its size, as beside report.html in the run directory."""
+    import hil.report.html as html
+    result, _ = flown
+    monkeypatch.setattr(html, "EMBED_TOTAL_MAX_BYTES", 6000)
+    page = Page(render_report(result.run_dir))
+    links = {attrs["href"]: attrs for tag, attrs in page.tags if tag == "a"}
+    carried = {n for n, a in links.items() if "data-gz" in a}
+    left = {n for n, a in links.items() if "data-gz" not in a and "data-img" not in a}
+    size = {n: (result.run_dir / n).stat().st_size for n in links}
+    assert carried and left and sum(len(links[n]["data-gz"]) for n in carried) <= 6000
+    assert max(size[n] for n in carried) <= min(size[n] for n in left)     # the smallest first
+    text = page.sections["files"]
+    assert "Not in this page (over the 5.9 KiB it takes for files)" in text
+    for n in left:
+        assert f"{n} ({html._size(size[n])})" in text
+    assert "states.csv" in left and "They are only beside report.html" in text
+    assert render_report(result.run_dir) == render_report(result.run_dir)     # the same bytes again
 
 
 def test_plots_embedded_byte_for_byte(flown):
