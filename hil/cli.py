@@ -289,7 +289,7 @@ def _junit(path, summary: dict, cfg_or_identity, run_dir, error, error_case: str
     if not path:
         return
     from hil.report.junit import write_run_junit
-    from hil.report.properties import run_identity
+    from hil.compose import run_identity
     identity = cfg_or_identity if isinstance(cfg_or_identity, dict) else run_identity(cfg_or_identity)
     try:
         write_run_junit(path, summary, identity, run_dir, error, error_case)

@@ -9,9 +9,12 @@ configuration keys to parameters.
 """
 from __future__ import annotations
 
+import hashlib
 import json
 import math
+import os
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Callable
 
 from hil import config as _config
@@ -351,3 +354,103 @@ def world_setup(cfg):
         start_trimmed=sc.start_trimmed, geoid_sep_m=cfg.gps.geoid_sep_m,
         thrust_n=None if a.thrust == "trim" else float(a.thrust), ir_noise_v=cfg.ir.noise_v,
         pressure_sensor=pc.sensor if pc.enabled else None, pressure_noise_v=pc.noise_v)
+
+
+def run_context(cfg):
+    """The :class:`~hil.groundstation.context.RunContext` of ``[scenario]`` and the altitude
+    set point, as the run's ``summary.json`` will say it."""
+    from hil.earth import LocalFrame
+    from hil.groundstation.context import RunContext, utc_of
+    sc = cfg.scenario
+    frame = LocalFrame(sc.origin_lat_deg, sc.origin_lon_deg, 0.0)
+    return RunContext([tuple(frame.ned_to_geodetic(n, e, 0.0)[:2]) for n, e in sc.waypoints],
+                      float(cfg.firmware.h_d_m), utc_of(f"{sc.start_date}T{sc.start_utc}Z"), sc.name,
+                      float(sc.ground_alt_msl_m))
+
+
+def telemetry_decoder(cfg):
+    """The run's one decoder of the board's downlink (uart0 TX): the firmware's framing,
+    the hemispheres of the first waypoint (the board sends unsigned degrees)."""
+    from hil.telemetry import TelemetryDecoder
+    return TelemetryDecoder(cfg.firmware.framing, *run_context(cfg).hemispheres)
+
+
+def ground_station(cfg):
+    """What ``hil run``'s ground station is built from
+    (:class:`~hil.groundstation.context.RunSetup`): the run's context, the IR pairs'
+    neutral outputs of ``[ir]``, the firmware build and the simulation's settings as the
+    vehicles' parameters."""
+    from hil.groundstation.attitude import IrCalibration
+    from hil.groundstation.context import RunSetup
+    fw, sc = cfg.firmware, cfg.scenario
+    firmware = {
+        "FW_KP_ROLL": fw.kp_roll, "FW_KP_PITCH": fw.kp_pitch, "FW_KI_PITCH": fw.ki_pitch,
+        "FW_MAX_BANK_DEG": fw.max_bank_deg, "FW_MAX_PITCH_DEG": fw.max_pitch_deg,
+        "FW_H_D_M": fw.h_d_m, "FW_TAU_M": fw.tau_m, "FW_CHI_INF_DEG": fw.chi_inf_deg,
+        "FW_VF_EXP": fw.vf_exponent, "FW_SWITCH_THR": fw.switch_threshold,
+        "FW_VMAX_V": fw.vmax_v, "FW_VOFFSET_V": fw.voffset_v}
+    truth = {
+        "SIM_SEED": sc.seed, "SIM_DT_S": sc.dt_s, "WIND_N_MPS": cfg.wind.north_mps,
+        "WIND_E_MPS": cfg.wind.east_mps, "WIND_D_MPS": cfg.wind.down_mps, "IR_NOISE_V": cfg.ir.noise_v,
+        "GPS_NOISE_M": cfg.gps.pos_noise_m}
+    return RunSetup(
+        context=run_context(cfg),
+        calibration=IrCalibration(roll_voffset_v=cfg.ir.roll_voffset_v, pitch_voffset_v=cfg.ir.pitch_voffset_v),
+        firmware_params={k: float(v) for k, v in firmware.items()},
+        truth_params={k: float(v) for k, v in truth.items()},
+        origin_lat_lon_deg=(sc.origin_lat_deg, sc.origin_lon_deg),
+        waypoints_ne_m=tuple((float(n), float(e)) for n, e in sc.waypoints), paced=cfg.board.kind == "emulated")
+
+
+#: Environment variable naming the firmware build under test (a real board's image hash,
+#: a commit id); without it an emulated build is named by the hash of its constants.
+FIRMWARE_BUILD_ENV = "HIL_FIRMWARE_BUILD"
+
+
+def firmware_build_name(cfg, board_kind: str) -> str:
+    """The firmware build's name: ``$HIL_FIRMWARE_BUILD``, else for a board the host
+    builds (emulated) ``emulated-`` and the first 16 hex digits of the SHA-256 of its
+    build constants, for a native board its build's name (``native-`` and the first 12 of
+    its hash), else ``unknown`` (a real board says nothing about its image)."""
+    given = os.environ.get(FIRMWARE_BUILD_ENV, "").strip()
+    if given:
+        return given
+    if board_kind == "serial":
+        return "unknown"
+    if board_kind == "native":
+        from hil.firmware_build import build_firmware
+        return build_firmware(cfg.board).name      # built already for the run: remembered
+    return "emulated-" + hashlib.sha256(firmware_build_json(cfg).encode()).hexdigest()[:16]
+
+
+def config_changes(cfg) -> dict[str, dict] | None:
+    """Where the run's configuration differs from its file (``--set``, ``--board`` ...):
+    ``{"firmware.override_isr": {"file": false, "run": true}}``; None when the file
+    cannot be read again (a configuration from text, a file gone since)."""
+    import msgspec
+
+    from hil.config import SECTIONS, ConfigError, load_config
+    try:
+        base = load_config(cfg.source) if cfg.source and Path(cfg.source).is_file() else None
+    except ConfigError:
+        base = None
+    if base is None:
+        return None
+    out = {}
+    for section in SECTIONS:
+        ran, filed = (msgspec.to_builtins(getattr(c, section)) for c in (cfg, base))
+        for name in ran:
+            if ran[name] != filed.get(name):
+                out[f"{section}.{name}"] = {"file": filed.get(name), "run": ran[name]}
+    return out
+
+
+def run_identity(cfg, scenario_file: str | None = None) -> dict:
+    """The identifying settings of a run, as ``properties.json`` holds them: what was
+    flown, the conditions it was flown in (start, wind, noise) and the differences from
+    the configuration file."""
+    settings = run_settings(cfg)
+    head = {k: settings.pop(k) for k in ("scenario", "seed", "duration_s")}
+    return {"config": str(cfg.source or ""), "scenario_file": scenario_file, **head,
+            "firmware_build": firmware_build_name(cfg, settings["board"]), **settings,
+            "config_changes": config_changes(cfg)}

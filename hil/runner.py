@@ -125,10 +125,10 @@ def run_bench(cfg, run_dir: Path, progress: str = "none", on_epoch=None, boards=
         except (BoardFailure, LinkError) as exc:
             return _no_board(cfg, out, run_dir, writer, exc, time.monotonic() - t0)
         startup = time.monotonic() - t0
-        flight, failure, error = _fly(cfg, board, writer, startup, progress, on_epoch)
+        flight, failure, error, positions = _fly(cfg, board, writer, startup, progress, on_epoch)
         failed = failure is not None
         held = _Board(board, boards, failed)
-        summary, plots = _finish(cfg, out, run_dir, writer, plotter, flight, reports, held)
+        summary, plots = _finish(cfg, out, run_dir, writer, plotter, (flight, positions), reports, held)
     finally:
         if board is not None and (held is None or not held.done):
             board.close(kill=failed)
@@ -180,7 +180,8 @@ def _no_board(cfg, out, run_dir: Path, writer, exc: Exception, startup_s: float)
 
 def _fly(cfg, board, writer, startup_s: float, progress: str, on_epoch):
     """Fly the scenario on ``board``: (the flight, the BoardFailure or LinkError that
-    ended it early or None, the run's error text or None)."""
+    ended it early or None, the run's error text or None, the decoded telemetry's
+    positions for track.kml)."""
     from hil.bench import Bench
     from hil.compose import fault_plan
     from hil.report.progress import RunProgress
@@ -195,10 +196,11 @@ def _fly(cfg, board, writer, startup_s: float, progress: str, on_epoch):
             on_epoch(bench, done)
     bench.progress = report
     writer.write_summary(bench.interim_summary())
+    positions = bench.recorder.downlink.positions     # the loop's one decoding of the telemetry
     try:
-        return bench.run(), None, None
+        return bench.run(), None, None, positions
     except (BoardFailure, LinkError) as exc:
-        return bench.result(complete=False), exc, bench.error
+        return bench.result(complete=False), exc, bench.error, positions
     finally:
         bar.close()
 
@@ -229,9 +231,11 @@ class _Board:
         return False
 
 
-def _finish(cfg, out, run_dir: Path, writer, plotter, flight, reports, board: _Board) -> tuple[dict, list]:
-    """The outputs after the flight: summary, plots, track.kml, report.html; the board
-    is let go on the way. Returns (summary, plots)."""
+def _finish(cfg, out, run_dir: Path, writer, plotter, flown, reports, board: _Board) -> tuple[dict, list]:
+    """The outputs after the flight (``flown``: the flight and its telemetry's positions):
+    summary, plots, track.kml, report.html; the board is let go on the way. Returns
+    (summary, plots)."""
+    flight, positions = flown
     from hil.report.html import write_run_report
     from hil.report.summary import build_summary
     summary = build_summary(flight, cfg.criteria)     # as the loop wrote it last
@@ -246,7 +250,7 @@ def _finish(cfg, out, run_dir: Path, writer, plotter, flight, reports, board: _B
     kept = board.let_go()
     if end_reports:
         from hil.groundstation.kml import write_run_kml   # track.kml: docs/ground-station.md
-        write_run_kml(run_dir)
+        write_run_kml(run_dir, positions)
     if not kept:
         board.board.close(kill=board.failed)
         board.done = True

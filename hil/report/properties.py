@@ -1,5 +1,8 @@
 """What identifies a run beyond its summary: config file, seed, firmware build, board.
 
+The identity is composed from the configuration by :func:`hil.compose.run_identity`;
+this module writes, reads and shows it.
+
 ``summary.json`` says what happened; ``properties.json`` (written beside it at the end of
 a run) says what was flown, so that ``report.html`` can be redrawn from the run directory
 alone and the JUnit reports of ``hil run`` and of the pytest plugin carry the same
@@ -7,7 +10,6 @@ properties under the same names.
 """
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 from pathlib import Path
@@ -16,61 +18,6 @@ from hil.outfiles import open_output
 from hil.report.format import figure_text, switch_times
 
 PROPERTIES_JSON = "properties.json"
-
-#: Environment variable naming the firmware build under test (a real board's image hash,
-#: a commit id); without it an emulated build is named by the hash of its constants.
-FIRMWARE_BUILD_ENV = "HIL_FIRMWARE_BUILD"
-
-
-def firmware_build(cfg, board_kind: str) -> str:
-    """The firmware build's name: ``$HIL_FIRMWARE_BUILD``, else for a board the host
-    builds (emulated) ``emulated-`` and the first 16 hex digits of the SHA-256 of its
-    build constants, for a native board its build's name (``native-`` and the first 12 of
-    its hash), else ``unknown`` (a real board says nothing about its image)."""
-    given = os.environ.get(FIRMWARE_BUILD_ENV, "").strip()
-    if given:
-        return given
-    if board_kind == "serial":
-        return "unknown"
-    if board_kind == "native":
-        from hil.firmware_build import build_firmware
-        return build_firmware(cfg.board).name      # built already for the run: remembered
-    from hil.compose import firmware_build_json
-    return "emulated-" + hashlib.sha256(firmware_build_json(cfg).encode()).hexdigest()[:16]
-
-
-def config_changes(cfg) -> dict[str, dict] | None:
-    """Where the run's configuration differs from its file (``--set``, ``--board`` ...):
-    ``{"firmware.override_isr": {"file": false, "run": true}}``; None when the file
-    cannot be read again (a configuration from text, a file gone since)."""
-    import msgspec
-
-    from hil.config import SECTIONS, ConfigError, load_config
-    try:
-        base = load_config(cfg.source) if cfg.source and Path(cfg.source).is_file() else None
-    except ConfigError:
-        base = None
-    if base is None:
-        return None
-    out = {}
-    for section in SECTIONS:
-        ran, filed = (msgspec.to_builtins(getattr(c, section)) for c in (cfg, base))
-        for name in ran:
-            if ran[name] != filed.get(name):
-                out[f"{section}.{name}"] = {"file": filed.get(name), "run": ran[name]}
-    return out
-
-
-def run_identity(cfg, scenario_file: str | None = None) -> dict:
-    """The identifying settings of a run, as ``properties.json`` holds them: what was
-    flown, the conditions it was flown in (start, wind, noise) and the differences from
-    the configuration file."""
-    from hil.compose import run_settings
-    settings = run_settings(cfg)
-    head = {k: settings.pop(k) for k in ("scenario", "seed", "duration_s")}
-    return {"config": str(cfg.source or ""), "scenario_file": scenario_file, **head,
-            "firmware_build": firmware_build(cfg, settings["board"]), **settings,
-            "config_changes": config_changes(cfg)}
 
 
 def write_identity(run_dir: Path, identity: dict) -> None:
