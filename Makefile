@@ -19,8 +19,14 @@ $(VENV)/.installed-run: pyproject.toml | $(BIN)/python
 	$(PIP) install $(EDITABLE) .
 	@touch $@
 
-$(VENV)/.installed-test: pyproject.toml | $(BIN)/python
+# MAVProxy, the real ground station tests/groundstation/test_gcs_mavproxy.py runs against,
+# without its declared dependencies: its console needs only pymavlink, pyserial and numpy
+# (installed already), not the OpenCV and VTK (some 300 MB) its map and 3D views use.
+MAVPROXY := MAVProxy==1.8.75
+
+$(VENV)/.installed-test: pyproject.toml Makefile | $(BIN)/python
 	$(PIP) install $(EDITABLE) '.[test]'
+	$(PIP) install --no-deps '$(MAVPROXY)'
 	@touch $@ $(VENV)/.installed-run
 
 # Byte-compiled once per change of the sources: an environment with

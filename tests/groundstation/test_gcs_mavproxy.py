@@ -1,7 +1,9 @@
 """A real MAVProxy watching ``hil run --mavlink`` on 127.0.0.1: the names it shows.
 
-MAVProxy is not a test dependency (it brings OpenCV and VTK, some 300 MB): this test runs
-where ``mavproxy.py`` is on PATH or named by ``$HIL_MAVPROXY``, and is skipped elsewhere.
+``make test`` installs MAVProxy without its declared dependencies (OpenCV and VTK, some
+300 MB, for views the console does not use): this test runs the ``mavproxy.py`` beside the
+test's Python, else the one on PATH or named by ``$HIL_MAVPROXY``, and is skipped where
+there is none.
 The other ground-station tests use a pymavlink peer; this one checks what MAVProxy 1.8
 itself makes of the vehicles (its start-up: about 1.3 s to "Waiting for heartbeat").
 The reference is MAVProxy's own console text.
@@ -18,7 +20,8 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
-MAVPROXY = os.environ.get("HIL_MAVPROXY") or shutil.which("mavproxy.py")
+BESIDE = Path(sys.executable).with_name("mavproxy.py")     # the venv's, from make test
+MAVPROXY = os.environ.get("HIL_MAVPROXY") or (str(BESIDE) if BESIDE.is_file() else shutil.which("mavproxy.py"))
 pytestmark = pytest.mark.skipif(not MAVPROXY, reason="mavproxy.py not installed ($HIL_MAVPROXY)")
 TIMEOUT_S = 60.0     # bound of every wait for MAVProxy's output
 
