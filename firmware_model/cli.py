@@ -71,7 +71,7 @@ def _replay(args: argparse.Namespace) -> int:
 
 def _serve(argv: list[str]) -> int:
     try:
-        from firmware_model.serve import add_arguments, run
+        from firmware_model.serve_cli import add_arguments, run
     except ImportError:
         print("serve is not available", file=sys.stderr)
         return 2

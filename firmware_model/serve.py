@@ -1,4 +1,5 @@
-"""``firmware-model serve``: the emulated board on serial links (docs/io-protocol.md).
+"""The io server of ``firmware-model serve`` (the command itself: :mod:`firmware_model.serve_cli`):
+the emulated or native board on serial links (docs/io-protocol.md).
 
 ``uart0`` carries the raw GPS / telemetry bytes; ``io`` carries analog inputs, time,
 barriers and the SPI side. Two ways to keep time:
@@ -21,10 +22,7 @@ import errno
 import math
 import os
 import select
-import signal
-import sys
 import termios
-import time
 import tty
 
 from firmware_model.mcu import ACLK_HZ
@@ -45,10 +43,6 @@ _QUOTE_CHARS = 60
 #: The io lines of P5OUT values, and of SPI bytes by ``p5out << 8 | byte`` as they come.
 _P_LINES = tuple(b"P %02x\n" % v for v in range(256))
 _D_LINES: dict = {}
-
-
-class _Stop(Exception):
-    """Raised by the signal handler to leave the serve loop cleanly."""
 
 
 class ProtocolError(ValueError):
@@ -536,33 +530,6 @@ class BoardServer:
         return 0
 
 
-def add_arguments(parser) -> None:
-    """Declare ``serve``'s options on an argparse parser."""
-    where = parser.add_mutually_exclusive_group(required=True)
-    where.add_argument("--pty", action="store_true",
-                       help="create the ptys and print their slave paths (uart0, io; and radio "
-                            "with --realtime); lock-step, it serves one hil run and exits when the "
-                            "host quits")
-    where.add_argument("--uart0", metavar="PATH", help="uart0 device (e.g. a pty slave)")
-    parser.add_argument("--io", metavar="PATH", help="io device (required with --uart0 for lock-step)")
-    parser.add_argument("--radio", metavar="PATH",
-                        help="a device that gets a copy of every uart0 byte the board sends")
-    parser.add_argument("--realtime", action="store_true",
-                        help="run on the wall clock (ACLK 32768 Hz) instead of the host's T lines")
-    parser.add_argument("--analog-v", metavar="V", nargs=4, type=float, default=(0.0, 0.0, 0.0, 0.0),
-                        help="A0..A3 voltages held until the first V line (default 0 V)")
-    parser.add_argument("--build-json", metavar="JSON", default="{}",
-                        help="firmware build constants that differ from the listing, as a JSON object")
-    parser.add_argument("--native", metavar="BUILD_DIR",
-                        help="run a native firmware build (firmware-model native build) instead of the emulated "
-                             "listing; its hello names the build")
-    parser.add_argument("--coverage-out", metavar="DIR",
-                        help="native, a --coverage build: write the gcov data (.gcda and .gcno) to DIR")
-    parser.add_argument("--stats-out", metavar="FILE",
-                        help="native: write the build and its timing proxy (blocks per ISR and main pass) as JSON "
-                             "here when the board stops")
-
-
 def build_from_json(text: str):
     """The firmware build a ``--build-json`` object describes (SystemExit with a one-line
     message for a bad one)."""
@@ -588,100 +555,3 @@ def build_from_json(text: str):
         return dataclasses.replace(LISTING_BUILD, **changes)
     except (TypeError, ValueError) as exc:   # a value the 16-bit build cannot hold
         raise SystemExit(f"firmware-model serve: --build-json: {exc}")
-
-
-def _open_path(path: str, name: str, realtime: bool, blocking: bool = False) -> _Fd:
-    try:
-        fd = os.open(path, os.O_RDWR | os.O_NOCTTY)
-    except OSError as exc:
-        raise SystemExit(f"firmware-model serve: cannot open {name} {path}: {exc.strerror}")
-    return _Fd(fd, name, drop_when_full=realtime, blocking=blocking)
-
-
-def run(args) -> int:
-    """Entry point of ``firmware-model serve``; returns the exit status."""
-    from firmware_model.board import Board
-
-    build = build_from_json(args.build_json)
-    native = None
-    if args.native:
-        from firmware_model.native.board import NativeBoard
-        from firmware_model.native.cbuild import BuildError
-        try:
-            native = NativeBoard(args.native)
-            if args.coverage_out:
-                native.coverage_to(args.coverage_out)
-        except (BuildError, OSError) as exc:
-            raise SystemExit(f"firmware-model serve: --native: {exc}")
-
-    def new_board():
-        # A native library is one board: a power-on restores its statics.
-        fresh = native if native is not None else Board(build=build)
-        if native is not None:
-            native.reset_stats()
-        fresh.set_analog_inputs(*args.analog_v)
-        return fresh
-    try:
-        board = new_board()
-    except ValueError as exc:
-        raise SystemExit(f"firmware-model serve: {exc}")
-
-    def stop(signum, frame):
-        raise _Stop()
-
-    signal.signal(signal.SIGTERM, stop)
-    signal.signal(signal.SIGINT, stop)
-    keep: list[int] = []
-    radio: _Fd | None = None
-    io: _Fd | None   # None: no io link (a real uart0 alone)
-    if args.pty:
-        ends = {}
-        for name in ("uart0", "io") + (("radio",) if args.realtime else ()):
-            master, slave = os.openpty()
-            tty.setraw(slave)
-            ends[name] = (master, slave)
-            print(f"{name} {os.ttyname(slave)}", flush=True)
-        if args.realtime:
-            # A stand-in board runs on whether or not anyone is connected: its ptys come
-            # and go with their users, and what nobody reads is lost, as on a wire.
-            for _, slave in ends.values():
-                os.close(slave)
-            uart0, io, radio = (_Fd(ends[n][0], n, drop_when_full=True, reconnects=True)
-                                for n in ("uart0", "io", "radio"))
-        else:
-            # Hold the slaves open until the host has connected, or reads would fail with
-            # EIO.
-            keep = [s for _, s in ends.values()]
-            uart0, io = _Fd(ends["uart0"][0], "uart0"), _Fd(ends["io"][0], "io", blocking=True)
-    else:
-        uart0 = _open_path(args.uart0, "uart0", args.realtime)
-        io = _open_path(args.io, "io", args.realtime, blocking=not args.realtime) if args.io else None
-    if args.radio:
-        radio = _open_path(args.radio, "radio", True)
-    board.power_on()
-
-    def powered_board():
-        fresh = new_board()
-        fresh.power_on()
-        return fresh
-    server = BoardServer(board, uart0, io, radio=radio,
-                         clock=time.monotonic if args.realtime else None, new_board=powered_board)
-    try:
-        if keep:
-            # Wait for the host's first io line, then let go of our slave copies so that
-            # the host closing its side ends the serve loop.
-            assert io is not None  # slaves are kept only on ptys, which always have io
-            select.select([io.fd], [], [])
-            for fd in keep:
-                os.close(fd)
-        return server.serve()
-    except _Stop:
-        return 0
-    except BrokenPipeError:
-        return 0
-    finally:
-        if native is not None:
-            native.dump_coverage()
-            if args.stats_out:
-                native.write_stats(args.stats_out)
-        sys.stdout.flush()
