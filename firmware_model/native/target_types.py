@@ -173,89 +173,116 @@ def rewrite(text: bytes, source: str) -> tuple[bytes, list[Isr]]:
     (bytes, list of Isr)
         The host translation unit, and the ISRs it declares (vector, function, file, line).
     """
-    tokens = _tokens(text)
-    out: list[bytes] = []
-    isrs: list[Isr] = []
-    file, line = source, 1
-    pending_vectors: list[tuple[int, int]] = []   # from #pragma vector, waiting for a function
-    k, n = 0, len(tokens)
-    while k < n:
-        kind, tok = tokens[k]
-        if kind == "marker":
-            marker = _LINE_MARKER.match(tok)
-            pragma = _PRAGMA_VECTOR.match(tok)
-            if marker:
-                line, file = int(marker.group(1)) - 1, marker.group(2).decode("utf-8", "replace")
-            elif pragma:
-                for name in pragma.group(1).split(b","):
-                    pending_vectors.append((_vector_value(name, f"{file}:{line}"), line))
-                out.append(b"")      # the pragma means nothing to the host compiler
+    return _Rewriter(_tokens(text), source).run()
+
+
+class _Rewriter:
+    """One pass over a translation unit's tokens: each step takes the token at ``k``,
+    appends what the host compiler gets to ``out`` and returns the next index, keeping
+    the file and line that messages and ISRs name."""
+
+    def __init__(self, tokens: list[tuple[str, bytes]], source: str):
+        self.tokens = tokens
+        self.out: list[bytes] = []
+        self.isrs: list[Isr] = []
+        self.file, self.line = source, 1
+        self.pending_vectors: list[tuple[int, int]] = []   # from #pragma vector, waiting for a function
+
+    def run(self) -> tuple[bytes, list[Isr]]:
+        tokens, k, n = self.tokens, 0, len(self.tokens)
+        while k < n:
+            kind, tok = tokens[k]
+            if kind == "marker":
+                k = self._marker(k, tok)
+                continue
+            if kind == "space":
+                self.line += tok.count(b"\n")
+                self.out.append(tok)
                 k += 1
                 continue
-            out.append(tok)
-            k += 1
-            continue
-        if kind == "space":
-            line += tok.count(b"\n")
-            out.append(tok)
-            k += 1
-            continue
-        if pending_vectors and kind == "ident" and tok not in _SPECIFIERS:
-            found = _next_function(tokens, k)
-            if found is not None:
-                for vector, pragma_line in pending_vectors:
-                    isrs.append(Isr(vector, found[0], file, pragma_line))
-                pending_vectors = []
-        if kind == "ident" and tok == b"__attribute__":
-            end = _skip_parens(tokens, k + 1)
-            body = b"".join(t for _, t in tokens[k:end])
-            m = re.search(rb"\binterrupt\s*\((.*)\)\s*\)\s*\)\s*$", body, re.DOTALL)
-            if m:
-                vector = _vector_value(m.group(1), f"{file}:{line}")
-                found = _next_function(tokens, end)
-                if found is None:   # the attribute after the declarator: look back
-                    found = _previous_function(tokens, k)
-                if found is None:
-                    raise TargetTypeError(f"{file}:{line}: interrupt attribute on something that is not a function")
-                isrs.append(Isr(vector, found[0], file, line))
-                out.append(b"__attribute__((used))")
+            if self.pending_vectors and kind == "ident" and tok not in _SPECIFIERS:
+                self._pragma_function(k)
+            if kind == "ident" and tok == b"__attribute__":
+                k = self._attribute(k)
+            elif kind == "ident" and tok in _BASIC:
+                k = self._type_run(k)
             else:
-                out.append(body)
-            line += body.count(b"\n")
-            k = end
-            continue
-        if kind == "ident" and tok in _BASIC:
-            run_start = k
-            run: list[tuple[int, bytes]] = []
-            j = k
-            while j < n:
-                jk, jt = tokens[j]
-                if jk == "space":
-                    j += 1
-                    continue
-                if jk == "ident" and jt in _SPECIFIERS:
-                    run.append((j, jt))
-                    j += 1
-                    continue
-                break
-            keywords = [t for _, t in run if t in _BASIC]
-            host = _retype(keywords)
-            if host != keywords:
-                for idx, t in run:
-                    if t in _BASIC:
-                        tokens[idx] = ("ident", b"")
-                first_basic = next(idx for idx, t in run if t in _BASIC)
-                tokens[first_basic] = ("ident", b" ".join(host))
-            # emit the run (spaces included), counting lines
-            for idx in range(run_start, run[-1][0] + 1):
-                t = tokens[idx][1]
-                line += t.count(b"\n")
-                out.append(t)
-            k = run[-1][0] + 1
-            continue
-        out.append(tok)
-        k += 1
-    return b"".join(out), isrs
+                self.out.append(tok)
+                k += 1
+        return b"".join(self.out), self.isrs
+
+    def _marker(self, k: int, tok: bytes) -> int:
+        """A line marker (where the text comes from) or a ``#pragma vector``."""
+        marker = _LINE_MARKER.match(tok)
+        pragma = _PRAGMA_VECTOR.match(tok)
+        if marker:
+            self.line, self.file = int(marker.group(1)) - 1, marker.group(2).decode("utf-8", "replace")
+        elif pragma:
+            for name in pragma.group(1).split(b","):
+                self.pending_vectors.append((_vector_value(name, f"{self.file}:{self.line}"), self.line))
+            self.out.append(b"")      # the pragma means nothing to the host compiler
+            return k + 1
+        self.out.append(tok)
+        return k + 1
+
+    def _pragma_function(self, k: int) -> None:
+        """The function the pending ``#pragma vector`` lines belong to, if it starts at ``k``."""
+        found = _next_function(self.tokens, k)
+        if found is not None:
+            for vector, pragma_line in self.pending_vectors:
+                self.isrs.append(Isr(vector, found[0], self.file, pragma_line))
+            self.pending_vectors = []
+
+    def _attribute(self, k: int) -> int:
+        """``__attribute__((...))``: an ``interrupt(X)`` one makes an ISR (and becomes
+        ``used``, so that gcc keeps a function nothing calls); others pass through."""
+        tokens = self.tokens
+        end = _skip_parens(tokens, k + 1)
+        body = b"".join(t for _, t in tokens[k:end])
+        m = re.search(rb"\binterrupt\s*\((.*)\)\s*\)\s*\)\s*$", body, re.DOTALL)
+        if m:
+            vector = _vector_value(m.group(1), f"{self.file}:{self.line}")
+            found = _next_function(tokens, end)
+            if found is None:   # the attribute after the declarator: look back
+                found = _previous_function(tokens, k)
+            if found is None:
+                raise TargetTypeError(f"{self.file}:{self.line}: interrupt attribute on something that is not a function")
+            self.isrs.append(Isr(vector, found[0], self.file, self.line))
+            self.out.append(b"__attribute__((used))")
+        else:
+            self.out.append(body)
+        self.line += body.count(b"\n")
+        return end
+
+    def _type_run(self, k: int) -> int:
+        """A run of type specifiers from ``k`` (spaces between): its basic types retyped to
+        the target's widths, the run emitted with its spaces."""
+        tokens, n = self.tokens, len(self.tokens)
+        run: list[tuple[int, bytes]] = []
+        j = k
+        while j < n:
+            jk, jt = tokens[j]
+            if jk == "space":
+                j += 1
+                continue
+            if jk == "ident" and jt in _SPECIFIERS:
+                run.append((j, jt))
+                j += 1
+                continue
+            break
+        keywords = [t for _, t in run if t in _BASIC]
+        host = _retype(keywords)
+        if host != keywords:
+            for idx, t in run:
+                if t in _BASIC:
+                    tokens[idx] = ("ident", b"")
+            first_basic = next(idx for idx, t in run if t in _BASIC)
+            tokens[first_basic] = ("ident", b" ".join(host))
+        for idx in range(k, run[-1][0] + 1):
+            t = tokens[idx][1]
+            self.line += t.count(b"\n")
+            self.out.append(t)
+        return run[-1][0] + 1
 
 
 def _previous_function(tokens: list[tuple[str, bytes]], k: int) -> tuple[str, int] | None:
