@@ -1,7 +1,8 @@
-"""The loop's modules keep the shape docs/architecture.md promises (issue 25's
-constraints): no function over 60 lines, no class with more than 15 attributes, no
-module over 600 lines, and no import cycle (function-level imports included) through
-any of them. Read from the source with :mod:`ast`; the limits are the issue's."""
+"""The loop's modules and the sweep package keep the shape docs/architecture.md promises
+(issue 25's constraints): no function over 60 lines, no class with more than 15
+attributes, no module over 600 lines, and no import cycle (function-level imports
+included) through any of them. Read from the source with :mod:`ast`; the limits are the
+issue's."""
 import ast
 from pathlib import Path
 
@@ -16,7 +17,9 @@ MODULES = ["bench.py", "faults.py", "runner.py", "cli.py", "world.py", "boards.p
            *(f"pilot/{p.name}" for p in sorted((HIL / "pilot").glob("*.py")))]
 #: Modules of the loop's package that other work owns (docs/architecture.md: the recorder).
 NOT_HERE = {"loop/recorder.py", "loop/rows.py", "loop/wire.py"}
-OURS = [m for m in MODULES if m not in NOT_HERE]
+#: The sweep package: held to the same limits.
+SWEEP = [f"sweep/{p.name}" for p in sorted((HIL / "sweep").glob("*.py"))]
+OURS = [m for m in MODULES if m not in NOT_HERE] + SWEEP
 
 
 def tree(rel: str) -> ast.Module:

@@ -6,12 +6,14 @@ interrupted (finished runs are kept).
 """
 from __future__ import annotations
 
+import contextlib
 import datetime
 import json
 import os
 import signal
 import sys
 from pathlib import Path
+from typing import Callable, Iterator
 
 import click
 
@@ -82,10 +84,10 @@ def sweep(sweep_file, workers, scheduler, out, resume, keep, progress_mode, map_
     0 every run passed, 1 a run failed a criterion, 2 a bad sweep file or option, 3 a run
     errored or was lost, 130 interrupted (finished runs kept; --resume finishes).
     """
+    from hil.sweep.backends import make_executor
     from hil.sweep.results import SUMMARY_FIGURES
     from hil.sweep.run import prepare, run_sweep
     from hil.sweep.spec import SweepError
-    from hil.sweep.executor import make_executor
 
     if map_figure not in SUMMARY_FIGURES:
         _fail(f"--map-figure {map_figure}: expected one of {', '.join(SUMMARY_FIGURES)}")
@@ -93,20 +95,8 @@ def sweep(sweep_file, workers, scheduler, out, resume, keep, progress_mode, map_
         spec, runs = prepare(sweep_file)
     except SweepError as exc:
         _fail(str(exc))
-    axes = None
-    if map_axes is not None:
-        axes = tuple(k.strip() for k in map_axes.split(","))
-        if len(axes) != 2 or axes[0] == axes[1] or not set(axes) <= set(spec.keys):
-            _fail(f"--map-axes {map_axes}: expected two different swept keys of {sweep_file}, KEY,KEY: "
-                  f"{', '.join(spec.keys)}")
-    if out is None:
-        if resume:
-            _fail("--resume needs --out DIR: the sweep directory to finish")
-        stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
-        out = Path("runs") / f"sweep-{spec.name}-{stamp}"
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        _fail(f"--out {out}: exists and is not a directory")
+    axes = None if map_axes is None else _map_axes(map_axes, spec.keys, sweep_file)
+    out = _out_dir(out, resume, spec.name)
     if progress_mode == "auto":
         progress_mode = ("none" if as_json else
                          "bar" if sys.stderr.isatty() and not os.environ.get("CI") else "lines")
@@ -121,27 +111,60 @@ def sweep(sweep_file, workers, scheduler, out, resume, keep, progress_mode, map_
         executor.close()
         _fail(f"--out {out}: cannot create: {exc.strerror or exc}")
     signal.signal(signal.SIGTERM, _on_sigterm)
-    bar = None
-    if progress_mode == "bar":
-        bar = click.progressbar(length=len(runs), label=f"sweep {spec.name}", file=sys.stderr)
-        bar.__enter__()
+    with _progress(progress_mode, len(runs), spec.name) as on_record:
+        try:
+            result = run_sweep(spec, runs, out, executor, keep=keep, resume=resume, on_record=on_record,
+                               plots=not no_plots, run_plots=run_plots and not no_plots, map_figure=map_figure,
+                               map_axes=axes, link=link)
+        except SweepError as exc:
+            executor.close()
+            _fail(str(exc))
+    _report(result, spec.name, as_json)
+    sys.exit(result.exit_code)
 
-    def on_record(record, done, total):
-        if bar is not None:
-            bar.update(1)
-        elif progress_mode == "lines":
-            click.echo(f"run {done}/{total} #{record['index']} {record_line(record)}", err=True)
-    try:
-        result = run_sweep(spec, runs, out, executor, keep=keep, resume=resume, on_record=on_record,
-                           plots=not no_plots, run_plots=run_plots and not no_plots, map_figure=map_figure,
-                           map_axes=axes, link=link)
-    except SweepError as exc:
-        executor.close()
-        _fail(str(exc))
-    finally:
-        if bar is not None:
-            bar.__exit__(None, None, None)
-    s = result.summary
+
+def _map_axes(text: str, keys: list[str], sweep_file: str) -> tuple[str, str]:
+    """``--map-axes KEY,KEY``: two different swept keys (exits 2 otherwise)."""
+    axes = tuple(k.strip() for k in text.split(","))
+    if len(axes) != 2 or axes[0] == axes[1] or not set(axes) <= set(keys):
+        _fail(f"--map-axes {text}: expected two different swept keys of {sweep_file}, KEY,KEY: "
+              f"{', '.join(keys)}")
+    return axes[0], axes[1]
+
+
+def _out_dir(out: str | None, resume: bool, name: str) -> Path:
+    """``--out``, or runs/sweep-<name>-<time> for a new sweep (exits 2 for a --resume
+    without it, or an --out that is a file)."""
+    if out is None:
+        if resume:
+            _fail("--resume needs --out DIR: the sweep directory to finish")
+        stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+        out = str(Path("runs") / f"sweep-{name}-{stamp}")
+    path = Path(out)
+    if path.exists() and not path.is_dir():
+        _fail(f"--out {path}: exists and is not a directory")
+    return path
+
+
+@contextlib.contextmanager
+def _progress(mode: str, total: int, name: str) -> Iterator[Callable[[dict, int, int], None]]:
+    """The ``on_record`` of :func:`hil.sweep.run.run_sweep` for ``--progress`` ``mode``
+    (``bar``, ``lines`` or ``none``), on stderr; a bar is closed on the way out."""
+    if mode != "bar":
+        def line(record: dict, done: int, total: int) -> None:
+            if mode == "lines":
+                click.echo(f"run {done}/{total} #{record['index']} {record_line(record)}", err=True)
+        yield line
+        return
+    with click.progressbar(length=total, label=f"sweep {name}", file=sys.stderr) as bar:
+        yield lambda record, done, total: bar.update(1)
+
+
+def _report(result, name: str, as_json: bool) -> None:
+    """What the command prints at the end: sweep.json with --json, else its totals, the
+    paths of results.csv and sweep.json; a resume that flew runs again and an interrupt
+    said on stderr."""
+    s, out = result.summary, result.out_dir
     resumed = s.get("resumed")
     if resumed and (resumed["flown_again"] or resumed["torn_line_dropped"]):
         torn = "; a torn last line of results.csv dropped" if resumed["torn_line_dropped"] else ""
@@ -154,11 +177,10 @@ def sweep(sweep_file, workers, scheduler, out, resume, keep, progress_mode, map_
         ci = s["pass_rate_wilson95"]
         rate = (f"pass rate {s['pass_rate']:.1%} (95 % Wilson {ci[0]:.1%} to {ci[1]:.1%})"
                 if s["pass_rate"] is not None else "no finished runs")
-        click.echo(f"sweep {spec.name}: {t['finished']}/{t['runs']} runs, {t['passed']} passed, "
+        click.echo(f"sweep {name}: {t['finished']}/{t['runs']} runs, {t['passed']} passed, "
                    f"{t['failed']} failed, {t['errors']} errors, {t['lost']} lost; {rate}; "
                    f"{s['wall_seconds']:.1f} s on {s['executor']}")
         click.echo(f"results: {out / 'results.csv'}  summary: {out / 'sweep.json'}")
     if result.interrupted:
         click.echo(f"hil sweep: interrupted; finished runs are in {out / 'results.csv'} "
                    f"(--resume --out {out} finishes the sweep)", err=True)
-    sys.exit(result.exit_code)

@@ -3,8 +3,9 @@
 An executor takes tasks (plain dicts for :func:`hil.sweep.task.run_task`) and yields their
 records as they finish, in any order. Backends: :mod:`hil.sweep.local_pool` (warm worker
 processes on this machine, the default) and :mod:`hil.sweep.dask_pool` (a Dask
-distributed cluster, or a ``LocalCluster`` it starts). :func:`make_executor` picks one
-by name, as pyserial's ``serial_for_url`` picks a backend by URL.
+distributed cluster, or a ``LocalCluster`` it starts); :func:`hil.sweep.backends.make_executor`
+picks one by name, as pyserial's ``serial_for_url`` picks a backend by URL. The backends
+import this module, never the other way round.
 """
 from __future__ import annotations
 
@@ -44,12 +45,3 @@ def lost_record(task: dict, reason: str) -> dict:
             "error": f"run lost: {reason}", "summary": {}, "track": [], "wall_s": None,
             "run_dir": None, "warnings": ""}
 
-
-def make_executor(scheduler: str | None, workers: int) -> Executor:
-    """The local pool (``scheduler`` None), a ``LocalCluster`` (``"local-dask"``) or the
-    Dask cluster whose scheduler listens at ``scheduler`` (``tcp://host:8786``)."""
-    if scheduler is None:
-        from hil.sweep.local_pool import LocalPool
-        return LocalPool(workers)
-    from hil.sweep.dask_pool import DaskExecutor
-    return DaskExecutor(scheduler, workers)

@@ -118,6 +118,27 @@ class _Slot:
         self.conn.close()
 
 
+def _receive(conn: multiprocessing.connection.Connection) -> dict | None:
+    """The record a worker sent, or None when its pipe broke (the worker died)."""
+    try:
+        return conn.recv()
+    except (EOFError, OSError):
+        return None
+
+
+class _Loader:
+    """The pool's parent loading what a run needs in a thread (``load(done)``, which
+    sends on ``done`` when it is finished); :attr:`ready` is readable then."""
+
+    def __init__(self, load):
+        self.ready, done = multiprocessing.Pipe(duplex=False)
+        self.thread = threading.Thread(target=load, args=(done,), daemon=True)
+
+    def finish(self) -> None:
+        self.thread.join()
+        self.ready.close()
+
+
 class LocalPool(Executor):
     """``workers`` processes (default: one per core) flying runs in parallel."""
 
@@ -139,90 +160,98 @@ class LocalPool(Executor):
     def run(self, tasks: Iterable[dict]) -> Iterator[dict]:
         pending = deque(dict(t, attempt=1) for t in tasks)
         n_slots = min(self.workers, len(pending))
-        # Forked workers inherit what the parent has loaded. So the parent loads the
-        # compiled kernel once: native code at once, numba in a thread while one
-        # cold worker flies the first run with the Python kernel; the other workers are
-        # forked warm when it is loaded, and the cold one is replaced by a warm one
-        # after its run. (Spawned workers inherit nothing: each warms itself.)
-        warming = self._ctx.get_start_method() == "fork" and len(pending) > 1 and not self._parent_warm
-        if warming and _kernel_loads_fast():
-            warm_up()
-            self._parent_warm, warming = True, False
-        if warming:
-            warmed_r, warmed_w = multiprocessing.Pipe(duplex=False)
-            loader = threading.Thread(target=self._warm_parent, args=(warmed_w,), daemon=True)
-            self._slots.append(_Slot(self._ctx, warm=False, siblings=self._slots))
-            loader.start()
-        while len(self._slots) < n_slots and not warming:
-            self._slots.append(_Slot(self._ctx, siblings=self._slots))
+        loader = self._start(n_slots, len(pending))
         busy = 0
-
-        def dispatch() -> int:
-            """Give every idle worker its next task; returns how many were given."""
-            given = 0
-            for slot in self._slots:
-                if slot.task is None and pending:
-                    slot.task = pending.popleft()
-                    slot.conn.send(slot.task)
-                    given += 1
-            return given
-
         while pending or busy:
-            busy += dispatch()
+            busy += self._dispatch(pending)
             # the pipes and the process sentinels, as wait() hands them back
-            watch: dict[_ConnectionBase | socket.socket | int, _Slot | None] = {
+            watch: dict[_ConnectionBase | socket.socket | int, _Slot | _Loader] = {
                 s.conn: s for s in self._slots if s.task is not None}
             watch.update({s.proc.sentinel: s for s in self._slots if s.task is not None})
-            if warming:
-                watch[warmed_r] = None
+            if loader is not None:
+                watch[loader.ready] = loader
             for ready in multiprocessing.connection.wait(list(watch)):
                 watched = watch[ready]
-                if watched is None:     # the parent is warm: fork the other workers
-                    loader.join()
-                    warmed_r.close()
-                    warming = False
-                    while len(self._slots) < n_slots:
-                        self._slots.append(_Slot(self._ctx, siblings=self._slots))
+                if isinstance(watched, _Loader):    # the parent is warm: fork the other workers
+                    watched.finish()
+                    loader = None
+                    self._fill(n_slots)
                     continue
                 slot = watched
                 if slot.task is None:
                     continue            # its pipe and its sentinel both fired
-                task = slot.task
-                record = None
-                if ready is slot.conn:
-                    try:
-                        record = slot.conn.recv()
-                    except (EOFError, OSError):
-                        record = None
-                if record is not None:
-                    slot.task = None
-                    busy -= 1
-                    if not slot.warm and not warming and pending:
-                        # its first run is done and a warm worker can be had: swap
-                        slot.stop()
-                        self._slots[self._slots.index(slot)] = _Slot(self._ctx, siblings=self._slots)
-                    # The worker flies its next run while the caller writes this one's
-                    # rows (results.csv and tracks.jsonl are synced to disk, some ms).
-                    busy += dispatch()
-                    yield record
-                    continue
-                # The worker died under this task: replace it, retry the task once.
-                slot.proc.join()
-                code = slot.proc.exitcode
-                how = f"killed by signal {-code}" if code is not None and code < 0 else f"exit status {code}"
-                slot.task = None
+                task, slot.task = slot.task, None
                 busy -= 1
-                if warming:
-                    # No fork while the loader thread may hold an import lock.
-                    loader.join()
-                self._slots[self._slots.index(slot)] = _Slot(self._ctx, siblings=self._slots)
-                slot.conn.close()
-                if task["attempt"] < MAX_ATTEMPTS:
-                    pending.appendleft(dict(task, attempt=task["attempt"] + 1))
-                else:
-                    yield lost_record(task, f"its worker died twice (last: {how})")
-        if warming:
-            warmed_r.close()    # all flown before the parent was warm
+                record = _receive(slot.conn) if ready is slot.conn else None
+                if record is None:
+                    lost = self._replace_dead(slot, task, pending, loader)
+                    if lost is not None:
+                        yield lost
+                    continue
+                if not slot.warm and loader is None and pending:
+                    # its first run is done and a warm worker can be had: swap
+                    slot.stop()
+                    self._slots[self._slots.index(slot)] = _Slot(self._ctx, siblings=self._slots)
+                # The worker flies its next run while the caller writes this one's rows
+                # (results.csv and tracks.jsonl are synced to disk, some ms).
+                busy += self._dispatch(pending)
+                yield record
+        if loader is not None:
+            loader.ready.close()    # all flown before the parent was warm
+
+    def _start(self, n_slots: int, n_tasks: int) -> _Loader | None:
+        """Start the workers for ``n_tasks`` tasks; returns the loader while the parent
+        is still loading the compiled kernel (None when it is loaded or not needed).
+
+        Forked workers inherit what the parent has loaded. So the parent loads the
+        compiled kernel once: native code at once, numba in a thread while one cold
+        worker flies the first run with the Python kernel; the other workers are forked
+        warm when it is loaded (:meth:`run`), and the cold one is replaced by a warm one
+        after its run. (Spawned workers inherit nothing: each warms itself.)
+        """
+        warming = self._ctx.get_start_method() == "fork" and n_tasks > 1 and not self._parent_warm
+        if warming and _kernel_loads_fast():
+            warm_up()
+            self._parent_warm, warming = True, False
+        if not warming:
+            self._fill(n_slots)
+            return None
+        loader = _Loader(self._warm_parent)
+        # Forked before the loader's thread starts: no fork while it may hold an import lock.
+        self._slots.append(_Slot(self._ctx, warm=False, siblings=self._slots))
+        loader.thread.start()
+        return loader
+
+    def _fill(self, n_slots: int) -> None:
+        """Fork warm workers until there are ``n_slots``."""
+        while len(self._slots) < n_slots:
+            self._slots.append(_Slot(self._ctx, siblings=self._slots))
+
+    def _dispatch(self, pending: deque) -> int:
+        """Give every idle worker its next task; returns how many were given."""
+        given = 0
+        for slot in self._slots:
+            if slot.task is None and pending:
+                slot.task = pending.popleft()
+                slot.conn.send(slot.task)
+                given += 1
+        return given
+
+    def _replace_dead(self, slot: _Slot, task: dict, pending: deque, loader: _Loader | None) -> dict | None:
+        """The worker of ``slot`` died under ``task``: replace it and put the task back
+        first in line, or, on its last attempt, return its lost record."""
+        slot.proc.join()
+        code = slot.proc.exitcode
+        how = f"killed by signal {-code}" if code is not None and code < 0 else f"exit status {code}"
+        if loader is not None:
+            # No fork while the loader thread may hold an import lock.
+            loader.thread.join()
+        self._slots[self._slots.index(slot)] = _Slot(self._ctx, siblings=self._slots)
+        slot.conn.close()
+        if task["attempt"] < MAX_ATTEMPTS:
+            pending.appendleft(dict(task, attempt=task["attempt"] + 1))
+            return None
+        return lost_record(task, f"its worker died twice (last: {how})")
 
     def _warm_parent(self, done) -> None:
         try:

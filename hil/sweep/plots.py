@@ -114,44 +114,11 @@ def pass_map(spec, rows, figure: str, axes: tuple[str, str] | None = None) -> Fi
     ax = fig.add_subplot()
     value = [_num(r.get(figure)) for r in rows]
     ok = [r["passed"] == "1" for r in rows]
-    vmin, vmax, extend = _colour_scale(value)
     if len(keys) >= 2:
         kx, ky = map_axes(spec, rows, figure, axes)
-        xs = sorted({_num(r[kx]) for r in rows})
-        ys = sorted({_num(r[ky]) for r in rows})
-        drawn = []
-        if len(xs) * len(ys) <= 4 * len(rows) and spec.mode != "random":
-            import numpy as np
-            grid = np.full((len(ys), len(xs)), np.nan)
-            frac = np.full((len(ys), len(xs)), np.nan)
-            cells: dict = {}
-            for r, v, p in zip(rows, value, ok):
-                cells.setdefault((ys.index(_num(r[ky])), xs.index(_num(r[kx]))), []).append((v, p))
-            for (iy, ix), vals in cells.items():
-                finite = [v for v, _ in vals if math.isfinite(v)]
-                grid[iy, ix] = sum(finite) / len(finite) if finite else np.nan
-                frac[iy, ix] = sum(p for _, p in vals) / len(vals)
-            mesh = ax.pcolormesh(xs, ys, grid, shading="nearest", cmap="viridis", vmin=vmin, vmax=vmax)
-            fig.colorbar(mesh, ax=ax, label=figure, extend=extend)
-            if len(xs) > 1 and len(ys) > 1 and np.nanmin(frac) < 0.5 < np.nanmax(frac):
-                ax.contour(xs, ys, frac, levels=[0.5], colors="white", linewidths=2)
-                drawn.append("white: pass boundary")
-            failed_cells = [(xs[ix], ys[iy]) for (iy, ix), vals in cells.items() if not all(p for _, p in vals)]
-            if failed_cells:
-                ax.plot(*zip(*failed_cells), "x", color=FAIL_COLOUR, ms=9, mew=2, ls="none", gid="failed")
-                drawn.append("x: a run failed")
-        else:
-            for passed, marker in ((True, "o"), (False, "X")):
-                pts3 = [(_num(r[kx]), _num(r[ky]), v) for r, v, p in zip(rows, value, ok) if p is passed]
-                if pts3:
-                    px, py, pv = zip(*pts3)
-                    sc = ax.scatter(px, py, c=pv, cmap="viridis", vmin=vmin, vmax=vmax, marker=marker,
-                                    s=45 if passed else 70, edgecolors=PASS_COLOUR if passed else FAIL_COLOUR,
-                                    linewidths=1.2, label="passed" if passed else "failed",
-                                    gid="passed" if passed else "failed")
-            fig.colorbar(sc, ax=ax, label=figure, extend=extend)
-            ax.legend(loc="best", fontsize=8)
-            drawn.append("o passed, x failed")
+        n_cells = len({_num(r[kx]) for r in rows}) * len({_num(r[ky]) for r in rows})
+        draw = _cells if n_cells <= 4 * len(rows) and spec.mode != "random" else _points
+        drawn = draw(fig, ax, [(_num(r[kx]), _num(r[ky])) for r in rows], value, ok, figure)
         ax.set_xlabel(kx)
         ax.set_ylabel(ky)
         if axes is None and spec.mode == "random" and len(keys) > 2:
@@ -171,6 +138,55 @@ def pass_map(spec, rows, figure: str, axes: tuple[str, str] | None = None) -> Fi
     else:
         ax.text(0.5, 0.5, "no numeric swept key to map", ha="center", va="center", transform=ax.transAxes)
     return fig
+
+
+def _cells(fig: Figure, ax, at: list[tuple[float, float]], value: list[float], ok: list[bool],
+           figure: str) -> list[str]:
+    """A grid's runs as cells at their (x, y) swept values ``at``: coloured by the mean of
+    ``value`` over the runs of a cell, the pass boundary (half a cell's runs pass) drawn
+    white, a cell where a run failed marked x. Returns what the title says was drawn."""
+    import numpy as np
+    vmin, vmax, extend = _colour_scale(value)
+    xs = sorted({x for x, _ in at})
+    ys = sorted({y for _, y in at})
+    grid = np.full((len(ys), len(xs)), np.nan)
+    frac = np.full((len(ys), len(xs)), np.nan)
+    cells: dict = {}
+    for (x, y), v, p in zip(at, value, ok):
+        cells.setdefault((ys.index(y), xs.index(x)), []).append((v, p))
+    for (iy, ix), vals in cells.items():
+        finite = [v for v, _ in vals if math.isfinite(v)]
+        grid[iy, ix] = sum(finite) / len(finite) if finite else np.nan
+        frac[iy, ix] = sum(p for _, p in vals) / len(vals)
+    mesh = ax.pcolormesh(xs, ys, grid, shading="nearest", cmap="viridis", vmin=vmin, vmax=vmax)
+    fig.colorbar(mesh, ax=ax, label=figure, extend=extend)
+    drawn = []
+    if len(xs) > 1 and len(ys) > 1 and np.nanmin(frac) < 0.5 < np.nanmax(frac):
+        ax.contour(xs, ys, frac, levels=[0.5], colors="white", linewidths=2)
+        drawn.append("white: pass boundary")
+    failed_cells = [(xs[ix], ys[iy]) for (iy, ix), vals in cells.items() if not all(p for _, p in vals)]
+    if failed_cells:
+        ax.plot(*zip(*failed_cells), "x", color=FAIL_COLOUR, ms=9, mew=2, ls="none", gid="failed")
+        drawn.append("x: a run failed")
+    return drawn
+
+
+def _points(fig: Figure, ax, at: list[tuple[float, float]], value: list[float], ok: list[bool],
+            figure: str) -> list[str]:
+    """Random draws as points at their (x, y) swept values ``at``, coloured by ``value``
+    (o passed, x failed). Returns what the title says was drawn."""
+    vmin, vmax, extend = _colour_scale(value)
+    for passed, marker in ((True, "o"), (False, "X")):
+        pts3 = [(x, y, v) for (x, y), v, p in zip(at, value, ok) if p is passed]
+        if pts3:
+            px, py, pv = zip(*pts3)
+            sc = ax.scatter(px, py, c=pv, cmap="viridis", vmin=vmin, vmax=vmax, marker=marker,
+                            s=45 if passed else 70, edgecolors=PASS_COLOUR if passed else FAIL_COLOUR,
+                            linewidths=1.2, label="passed" if passed else "failed",
+                            gid="passed" if passed else "failed")
+    fig.colorbar(sc, ax=ax, label=figure, extend=extend)
+    ax.legend(loc="best", fontsize=8)
+    return ["o passed, x failed"]
 
 
 HIST_BINS = 20

@@ -90,77 +90,23 @@ def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: s
     """
     from hil.config import load_config
     out = Path(out)
+    lock = _lock(out, resume)
     try:
-        out.mkdir(parents=True, exist_ok=True)
-        # One writer per sweep directory: a second sweep on it is refused at once.
-        lock = DirLock(out)
-    except DirLocked as exc:
-        raise SweepError(str(exc)) from None
-    except OSError as exc:
-        raise SweepError(f"{out}: cannot use the sweep directory: {exc.strerror or exc}") from None
-    try:
-        results_csv = out / "results.csv"
-        if results_csv.exists() and not resume:
-            raise SweepError(f"{out}: already holds a sweep's results.csv: pass --resume to finish it, "
-                             "or choose another --out")
         base_cfg = load_config(spec.base, [f"board.link={link}", *spec.fixed])
         crit = criteria_names(base_cfg)
         header = res.columns(spec.keys, list(crit))
-        if resume:
-            # A sweep killed while it rewrote these leaves the temporary copy: the file
-            # itself is whole (the rename had not happened), the copy goes.
-            for path in (results_csv, _tracks_path(out)):
-                path.with_name(path.name + ".tmp").unlink(missing_ok=True)
-        found = res.resume_rows(results_csv, header, runs) if resume else res.Resumed([])
-        if found.rewrite:
-            # Before anything is appended: the torn line and the rows of runs to fly again go.
-            res.rewrite_results(results_csv, header, found.rows)
-        if resume:
-            # A track is written before its row (the row is what makes a run done): the
-            # tracks of runs without a row, and any torn line, go.
-            res.keep_tracks(_tracks_path(out), {r["run_id"] for r in found.rows})
+        found = _resumed(out, header, runs) if resume else res.Resumed([])
         done_ids = {r["run_id"] for r in found.rows}
         todo = [r for r in runs if r.run_id not in done_ids]
         (out / "runs").mkdir(parents=True, exist_ok=True)
-        table = res.ResultsTable(results_csv, header)
+        tasks = [_task(spec, r, out, keep=keep, plot_failed=run_plots, link=link) for r in todo]
         rows = list(found.rows)
-        by_index = {r.index: r for r in runs}
-        tasks = [{"index": r.index, "run_id": r.run_id, "base": str(spec.base.resolve()),
-                  "overrides": list(r.overrides), "run_dir": str((out / "runs" / f"{r.index:05d}-{r.run_id}").resolve()),
-                  "keep": keep, "plot_failed": run_plots, "link": link}
-                 for r in todo]
         t0 = clock.monotonic()
-        interrupted = False
-        try:
-            tracks = AppendLog(_tracks_path(out))
-            try:
-                for record in executor.run(tasks):
-                    run = by_index[record["index"]]
-                    row = res.row(record, run, list(crit))
-                    tracks.append(json.dumps({"index": run.index, "run_id": run.run_id, "passed": row["passed"] == "1",
-                                              "track": record["track"]}) + "\n")
-                    table.append(row)
-                    rows.append(row)
-                    if on_record is not None:
-                        on_record(record, len(rows), len(runs))
-            finally:
-                tracks.close()
-        except KeyboardInterrupt:
-            interrupted = True
-        finally:
-            table.close()
-            executor.close()
-            # The workers' kept boards died with them; their stderr files go too.
-            for left in (out / "runs").glob(".spare-*.log"):
-                left.unlink(missing_ok=True)
+        interrupted = _fly(executor, tasks, out, header, {r.index: r for r in runs}, list(crit), rows,
+                           on_record=None if on_record is None else (lambda rec: on_record(rec, len(rows), len(runs))))
         rows.sort(key=lambda r: int(r["index"]))
         summary = res.sweep_summary(spec, runs, rows, crit, executor.name, clock.monotonic() - t0, interrupted)
-        summary["board_link"] = base_cfg.board.link
-        if resume:
-            summary["resumed"] = {"kept": len(found.rows), "flown_again": found.again, "torn_line_dropped": found.torn}
-        coverage = merge_coverage(out)        # a native firmware's lines and branches over all runs
-        if coverage is not None:
-            summary["coverage"] = coverage
+        _add_context(summary, out, base_cfg.board.link, found if resume else None)
         res.write_json(out / "sweep.json", summary)
         if plots and rows:
             from hil.sweep.plots import plot_sweep
@@ -169,3 +115,95 @@ def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: s
         return SweepResult(summary, out, interrupted)
     finally:
         lock.release()
+
+
+def _lock(out: Path, resume: bool) -> DirLock:
+    """Make the sweep directory and take its lock: one writer per sweep directory, so a
+    second sweep on it is refused at once, as is a finished one's unless ``resume``
+    (raises :class:`SweepError`)."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        lock = DirLock(out)
+    except DirLocked as exc:
+        raise SweepError(str(exc)) from None
+    except OSError as exc:
+        raise SweepError(f"{out}: cannot use the sweep directory: {exc.strerror or exc}") from None
+    if (out / "results.csv").exists() and not resume:
+        lock.release()
+        raise SweepError(f"{out}: already holds a sweep's results.csv: pass --resume to finish it, "
+                         "or choose another --out")
+    return lock
+
+
+def _task(spec: SweepSpec, run: RunSpec, out: Path, **options) -> dict:
+    """The plain data :func:`hil.sweep.task.run_task` flies ``run`` from, with its run
+    directory under ``out/runs`` and ``options`` (keep, plot_failed, link) as they are."""
+    run_dir = out / "runs" / f"{run.index:05d}-{run.run_id}"
+    return {"index": run.index, "run_id": run.run_id, "base": str(spec.base.resolve()),
+            "overrides": list(run.overrides), "run_dir": str(run_dir.resolve()), **options}
+
+
+def _add_context(summary: dict, out: Path, board_link: str, found: res.Resumed | None) -> None:
+    """What sweep.json says beside the runs' totals: the board link, what a resumed sweep
+    kept (``found``; None: not resumed) and a native firmware's coverage over all runs."""
+    summary["board_link"] = board_link
+    if found is not None:
+        summary["resumed"] = {"kept": len(found.rows), "flown_again": found.again, "torn_line_dropped": found.torn}
+    coverage = merge_coverage(out)
+    if coverage is not None:
+        summary["coverage"] = coverage
+
+
+def _resumed(out: Path, header: list[str], runs: list[RunSpec]) -> res.Resumed:
+    """The rows of ``out/results.csv`` a resumed sweep keeps, with results.csv and
+    tracks.jsonl cut back to them before anything is appended."""
+    results_csv = out / "results.csv"
+    # A sweep killed while it rewrote these leaves the temporary copy: the file itself is
+    # whole (the rename had not happened), the copy goes.
+    for path in (results_csv, _tracks_path(out)):
+        path.with_name(path.name + ".tmp").unlink(missing_ok=True)
+    found = res.resume_rows(results_csv, header, runs)
+    if found.rewrite:
+        # The torn line and the rows of runs to fly again go.
+        res.rewrite_results(results_csv, header, found.rows)
+    # A track is written before its row (the row is what makes a run done): the tracks of
+    # runs without a row, and any torn line, go.
+    res.keep_tracks(_tracks_path(out), {r["run_id"] for r in found.rows})
+    return found
+
+
+def _fly(executor, tasks: list[dict], out: Path, header: list[str], by_index: dict[int, RunSpec],
+         crit: list[str], rows: list[dict], on_record: Callable[[dict], None] | None) -> bool:
+    """Fly ``tasks`` on ``executor``, appending each run's track and row as it lands
+    (to tracks.jsonl, results.csv and ``rows``); the executor is closed after.
+
+    Returns
+    -------
+    bool
+        Whether the sweep was interrupted (Ctrl-C or SIGTERM); the runs finished so far
+        are kept.
+    """
+    table = res.ResultsTable(out / "results.csv", header)
+    try:
+        tracks = AppendLog(_tracks_path(out))
+        try:
+            for record in executor.run(tasks):
+                run = by_index[record["index"]]
+                row = res.row(record, run, crit)
+                tracks.append(json.dumps({"index": run.index, "run_id": run.run_id, "passed": row["passed"] == "1",
+                                          "track": record["track"]}) + "\n")
+                table.append(row)
+                rows.append(row)
+                if on_record is not None:
+                    on_record(record)
+        finally:
+            tracks.close()
+    except KeyboardInterrupt:
+        return True
+    finally:
+        table.close()
+        executor.close()
+        # The workers' kept boards died with them; their stderr files go too.
+        for left in (out / "runs").glob(".spare-*.log"):
+            left.unlink(missing_ok=True)
+    return False

@@ -52,9 +52,12 @@ def preload() -> None:
     import hil.bounded  # noqa: F401
     import hil.faults  # noqa: F401
     import hil.guidance  # noqa: F401
+    import hil.loop.gps  # noqa: F401
+    import hil.loop.params  # noqa: F401
     import hil.report.html  # noqa: F401
     import hil.report.progress  # noqa: F401
     import hil.report.summary  # noqa: F401
+    import hil.world_setup  # noqa: F401
     from hil.link.inprocess import load_board_package
     load_board_package()
 
@@ -83,48 +86,24 @@ def run_task(task: dict, warm: bool = True, deliver: Callable[[dict], None] | No
         (the run's summary.json, or {}), ``track`` (north/east pairs, m), ``wall_s``,
         ``run_dir`` (None when not kept) and ``warnings`` (what the run printed).
     """
-    from hil.config import ConfigError, load_config
     from hil.dynamics import jit
-    from hil.runner import run_bench
 
     # A worker flies many runs: the compiled kernel (bit-identical to the Python one)
     # pays for its load once per process, from the first run on.
     if warm:
         jit.kernel_for(None)
-    global _SPARES
-    runs_dir = Path(task["run_dir"]).parent
-    if _SPARES is None or _SPARES.scratch_dir != runs_dir:
-        # A worker of a long-lived cluster may fly several sweeps: its board is per sweep.
-        # Its runs on ptys share board processes, renewed between runs (hil/sweep/spare.py).
-        if _SPARES is not None:
-            _SPARES.close()
-        _SPARES = SpareBoards(runs_dir)
-
+    run_dir = Path(task["run_dir"])
+    boards = _spare_boards(run_dir.parent)
     t0 = time.monotonic()
     keep = task.get("keep", "failed")
-    run_dir = Path(task["run_dir"])
     # A run directory left by an interrupted attempt is not this run's: start clean.
     if run_dir.exists():
         shutil.rmtree(run_dir)
-    summary: dict = {}
-    error = None
     printed = io.StringIO()
-    try:
-        with contextlib.redirect_stderr(printed):
-            # A run nobody keeps writes what its record needs (summary.json, epochs.csv).
-            lean = ["output.logs=false"] if keep == "none" else []
-            link = [f"board.link={task['link']}"] if task.get("link") else []
-            cfg = load_config(task["base"], [*link, *task["overrides"], "output.plots=false", *lean])
-            # A passed run of --keep failed is deleted: no track.kml or report.html for it.
-            reports = None if keep == "all" else (lambda s: not s.get("passed"))
-            result = run_bench(cfg, run_dir, progress="none", boards=_SPARES, reports=reports)
-        summary, error, exit_code = result.summary, result.error, result.exit_code
-    except ConfigError as exc:
-        error, exit_code = str(exc), 2
-    except Exception as exc:  # a defect in a run is a lost run, never a lost sweep
-        error, exit_code = f"{type(exc).__name__}: {exc}", 3
+    with contextlib.redirect_stderr(printed):
+        summary, error, exit_code = _fly(task, run_dir, keep, boards)
     track = _track(run_dir)
-    keep_run_coverage(run_dir, runs_dir.parent, task["run_id"])     # a native board's, for the merge
+    keep_run_coverage(run_dir, run_dir.parent.parent, task["run_id"])     # a native board's, for the merge
     kept = run_dir.exists() and (keep == "all" or (keep == "failed" and exit_code != 0))
     if run_dir.exists() and not kept:
         shutil.rmtree(run_dir, ignore_errors=True)
@@ -134,15 +113,65 @@ def run_task(task: dict, warm: bool = True, deliver: Callable[[dict], None] | No
     if deliver is not None:
         deliver(record)
     if kept and exit_code != 0 and task.get("plot_failed", True):
-        try:
-            with contextlib.redirect_stderr(printed):
-                from hil.report.html import write_report
-                from hil.report.plots import plot_run
-                plot_run(run_dir)
-                write_report(run_dir)   # report.html with the plots now drawn
-        except Exception as exc:  # the record matters more than its pictures
-            note = f"no plots: {exc}\n"
+        with contextlib.redirect_stderr(printed):
+            note = _plot(run_dir)
+        if note:
             if deliver is not None:     # the record has gone: say it where the sweep's user sees it
                 sys.stderr.write(f"hil sweep: run {task['index']}: {note}")
             record["warnings"] += note
     return record
+
+
+def _spare_boards(runs_dir: Path) -> SpareBoards:
+    """This worker's board for the sweep whose runs directory is ``runs_dir``.
+
+    A worker of a long-lived cluster may fly several sweeps: its board is per sweep. Its
+    runs on ptys share board processes, renewed between runs (hil/sweep/spare.py).
+    """
+    global _SPARES
+    if _SPARES is None or _SPARES.scratch_dir != runs_dir:
+        if _SPARES is not None:
+            _SPARES.close()
+        _SPARES = SpareBoards(runs_dir)
+    return _SPARES
+
+
+def _fly(task: dict, run_dir: Path, keep: str, boards: SpareBoards) -> tuple[dict, str | None, int]:
+    """Load the run's configuration and fly it into ``run_dir``.
+
+    Returns
+    -------
+    (dict, str or None, int)
+        The run's summary ({} when it never flew), its error and its exit code: 2 the
+        configuration was refused, 3 an unexpected error (a defect in a run is a lost
+        run, never a lost sweep).
+    """
+    from hil.config import ConfigError, load_config
+    from hil.runner import run_bench
+    try:
+        # A run nobody keeps writes what its record needs (summary.json, epochs.csv).
+        lean = ["output.logs=false"] if keep == "none" else []
+        link = [f"board.link={task['link']}"] if task.get("link") else []
+        cfg = load_config(task["base"], [*link, *task["overrides"], "output.plots=false", *lean])
+        # A passed run of --keep failed is deleted: no track.kml or report.html for it.
+        reports = None if keep == "all" else (lambda s: not s.get("passed"))
+        result = run_bench(cfg, run_dir, progress="none", boards=boards, reports=reports)
+    except ConfigError as exc:
+        return {}, str(exc), 2
+    except Exception as exc:
+        return {}, f"{type(exc).__name__}: {exc}", 3
+    return result.summary, result.error, result.exit_code
+
+
+def _plot(run_dir: Path) -> str:
+    """Draw a kept failed run's plots and its report.html with them; returns a warning
+    line when they could not be drawn ("" when they were: the record matters more than
+    its pictures)."""
+    try:
+        from hil.report.html import write_report
+        from hil.report.plots import plot_run
+        plot_run(run_dir)
+        write_report(run_dir)   # report.html with the plots now drawn
+    except Exception as exc:
+        return f"no plots: {exc}\n"
+    return ""

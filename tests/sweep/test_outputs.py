@@ -135,11 +135,11 @@ def test_bad_map_axes_exit_2(write_sweep, tmp_path):
 
 
 def test_a_scheduler_that_cannot_be_reached_leaves_no_out_directory(write_sweep, tmp_path, monkeypatch):
-    import hil.sweep.executor as executor
+    import hil.sweep.backends as backends
 
     def unreachable(scheduler, workers):
         raise RuntimeError(f"--scheduler {scheduler}: cannot connect: timed out")
-    monkeypatch.setattr(executor, "make_executor", unreachable)
+    monkeypatch.setattr(backends, "make_executor", unreachable)
     res_ = CliRunner().invoke(sweep, [str(write_sweep(GRID_2X2)), "--out", str(tmp_path / "o"),
                                       "--scheduler", "tcp://127.0.0.1:9"])
     assert res_.exit_code == 2 and "cannot connect" in res_.output
@@ -166,3 +166,31 @@ def test_a_local_dask_cluster_does_not_want_port_8787():
     finally:
         holder.close()
     assert not [w for w in seen if "8787" in str(w.message)]
+
+
+
+@pytest.mark.parametrize("params, refused", [
+    # gps.num_sats is at most 12 (the receiver's channels, docs/config.md): runs 4 and 5.
+    ({"gps.num_sats": "[6, 8, 40]", "wind.east_mps": "[0.0, 1.0]"},
+     '[[sweep.param]] #1 (key = "gps.num_sats"), value 40: [gps] num_sats: expected '),
+    # Each value legal alone; plots without logs are refused together (the plots are
+    # drawn from states.csv): the last run alone.
+    ({"output.logs": "[true, false]", "output.plots": "[false, true]"},
+     '[[sweep.param]] #2 (key = "output.plots"), value True: [output] plots: expected false when logs = false'),
+], ids=["a value out of range", "two keys together"])
+def test_a_bad_value_in_the_last_runs_is_refused_in_one_line_before_any_run_flies(write_sweep, tmp_path, monkeypatch,
+                                                                                   params, refused):
+    # Exit 2 with the one line naming the file, the param and the value; no executor is
+    # made and no --out directory either: nothing flew.
+    import hil.sweep.backends as backends
+
+    def never(scheduler, workers):
+        raise AssertionError("an executor was made for a sweep with a refused value")
+    monkeypatch.setattr(backends, "make_executor", never)
+    path = write_sweep("[sweep]\n" + "".join(f'[[sweep.param]]\nkey = "{k}"\nvalues = {v}\n'
+                                              for k, v in params.items()))
+    res_ = CliRunner().invoke(sweep, [str(path), "--out", str(tmp_path / "o")])
+    assert res_.exit_code == 2
+    lines = res_.output.splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"hil sweep: {path}: {refused}")
+    assert not (tmp_path / "o").exists()
