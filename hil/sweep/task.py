@@ -51,6 +51,7 @@ def preload() -> None:
     import hil.bench  # noqa: F401
     import hil.bounded  # noqa: F401
     import hil.faults  # noqa: F401
+    import hil.groundstation.context  # noqa: F401
     import hil.guidance  # noqa: F401
     import hil.loop.gps  # noqa: F401
     import hil.loop.params  # noqa: F401
