@@ -22,6 +22,9 @@ class Wire:
         self.ticks: list[int] = []
         self.pos = 0            # first byte not yet handed over
         self._sorted = True     # arrival ticks non-decreasing from pos on (bisect works)
+        # next_run_tick() until the queue changes: most stops come before it, and then
+        # due_runs() need not look (a stop has no run to hand before that tick).
+        self._next_run: int | None = None
 
     def add(self, data: bytes, start_tick: int, ticks: list | None = None) -> None:
         """Queue a fix's bytes, the first starting at ``start_tick``, or arriving at
@@ -35,6 +38,7 @@ class Wire:
         self.data = self.data[self.pos:] + data
         self.ticks = pending + ticks
         self.pos = 0
+        self._next_run = self._find_next_run()
 
     def _arrived(self, now_tick: int) -> int:
         """End of the bytes from ``pos`` on that have arrived by ``now_tick`` (in order)."""
@@ -53,6 +57,8 @@ class Wire:
         arrival tick of its last byte. The board's ADC conversions thus fall between the
         same bytes as on the wire, to the tick, at a few barriers per fix.
         """
+        if self._next_run is None or now_tick < self._next_run:
+            return []       # the next run's last byte has not arrived: nothing to hand
         end = self._arrived(now_tick)
         start = self.pos
         if end == start:
@@ -69,6 +75,7 @@ class Wire:
             runs.append((start, n))
         if runs:
             self.pos = runs[-1][1]
+            self._next_run = self._find_next_run()
         return runs
 
     def due_bytes(self, now_tick: int) -> list:
@@ -76,6 +83,7 @@ class Wire:
         end = self._arrived(now_tick)
         runs = [(self.pos, end)] if end > self.pos else []
         self.pos = end
+        self._next_run = self._find_next_run()
         return runs
 
     def completes_fix(self, end: int) -> bool:
@@ -84,6 +92,9 @@ class Wire:
 
     def next_run_tick(self) -> int | None:
         """Arrival tick of the end of the next run :meth:`due_runs` will give."""
+        return self._next_run
+
+    def _find_next_run(self) -> int | None:
         if self.pos >= len(self.ticks):
             return None
         star = self.data.find(b"*", self.pos)
