@@ -199,11 +199,11 @@ class Bench:
             writer.write_summary(self.summary(complete=self.error is None))
         return self.result(complete=True)
 
-    def _stop(self, schedule: Schedule, k: int) -> int | None:
-        """At boundary ``k``, fire what is due. Returns the barrier to wait for after the
-        step, or None."""
+    def _stop(self, schedule: Schedule, k: int, passive_only: bool = False) -> int | None:
+        """At boundary ``k``, fire what is due (``passive_only``: a passive stop of
+        :meth:`Schedule.stretch`). Returns the barrier to wait for after the step, or None."""
         b = self.sim_ticks = self.writer.io_tick = self.steps.clock.tick(k)
-        return schedule.fire(Stop(k, b, k / self.steps.steps_per_s, self.pacing, self._announce))
+        return schedule.fire(Stop(k, b, k / self.steps.steps_per_s, self.pacing, self._announce), passive_only)
 
     def _announce(self, name: str) -> None:
         """A fault names itself in the epoch's ``faults`` column as it acts."""
@@ -247,7 +247,7 @@ class Bench:
                 return j, True
             if j == end:
                 break
-            self._stop(schedule, j)     # only passive sources are due here
+            self._stop(schedule, j, passive_only=True)     # only passive sources are due here
         world.state, world.controls = last
         return end, False
 

@@ -207,12 +207,17 @@ class Schedule:
         self.total_steps = total_steps
         self.sources = sources
         self.active = [s.when for s in sources if s.active]
-        self.passive = [s.when for s in sources if not s.active]
+        self.passive_sources = [s for s in sources if not s.active]
+        self.passive = [s.when for s in self.passive_sources]
 
-    def fire(self, stop: Stop) -> int | None:
-        """Fire what is due at ``stop``; the barrier to wait for after the step, or None."""
+    def fire(self, stop: Stop, passive_only: bool = False) -> int | None:
+        """Fire what is due at ``stop``; the barrier to wait for after the step, or None.
+
+        ``passive_only``: ``stop`` is one of the passive stops of :meth:`stretch`, before
+        the next boundary at which an active source is due, so only passive sources are
+        looked at (the same lines: no active source can be due there)."""
         k = stop.k
-        for source in self.sources:
+        for source in self.passive_sources if passive_only else self.sources:
             if source.is_due(k):
                 source.fire(stop)
         return stop.send()
