@@ -247,7 +247,8 @@ class Bench:
                 return j, True
             if j == end:
                 break
-            self._stop(schedule, j, passive_only=True)     # only passive sources are due here
+            sync = self._stop(schedule, j, passive_only=True)     # only passive sources are due here
+            assert sync is None, "a passive stop set a barrier to await"
         world.state, world.controls = last
         return end, False
 

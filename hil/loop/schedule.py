@@ -10,10 +10,12 @@ which boundary it next has something to do:
 * scheduled board resets (hil/faults.py);
 * analog ``V`` updates and states rows, every so many steps.
 
-The last two only read the state: the airframe can be integrated through them in one
-kernel call, which gives the state at each of their boundaries (their "stops"). So
-the loop integrates from a boundary to the earliest boundary at which an *active*
-source is due, stopping on the way for the passive ones; with a pilot or a reset still to
+The last two only read the state, and so does the wire at a run that does not complete
+a fix (its barrier is acknowledged in passing, no answer awaited): the airframe can be
+integrated through them in one kernel call, which gives the state at each of their
+boundaries (their "stops"). So the loop integrates from a boundary to the earliest
+boundary at which an *active* source is due (a fix, the run that completes it),
+stopping on the way for the passive ones; with a pilot or a reset still to
 come every source is active (the pilot moves the sticks and samples its window at every
 boundary the loop stops at; a reset is checked at each), and so the loop stops at each.
 """
@@ -105,8 +107,9 @@ class Source:
     """A host source: when it is next due (:attr:`when`) and what it does then (:meth:`fire`).
 
     A subclass sets ``when`` (an :class:`Every`, :class:`AtTick` or :class:`AtStep`) and
-    ``active`` (False: it only reads the state, so the airframe is integrated through
-    its boundaries in one kernel call, which stops there for it). The loop fires, at
+    ``active`` (False: at some or all of its boundaries it only reads the state, so the
+    airframe is integrated through them in one kernel call, which stops there for it;
+    :meth:`next_active` and :meth:`passive_steps` say which). The loop fires, at
     each boundary it stops at, every source whose :meth:`is_due` says so, in the order the
     sources were registered. A new source is a subclass in a module of its own,
     registered in :meth:`hil.bench.Bench.sources`.
@@ -114,6 +117,20 @@ class Source:
 
     when: "Every | AtTick | AtStep"
     active = True
+
+    def next_active(self, k: int) -> int | None:
+        """The first boundary after ``k`` at which the source ends a stretch (default:
+        when it is next due, for an active source; never, for a passive one)."""
+        return self.when.next_step(k) if self.active else None
+
+    def passive_steps(self, k: int, end: int):
+        """The boundaries after ``k`` and before ``end`` at which the source is due but
+        only reads the state or sends lines that need no answer (default: none for an
+        active source; every ``period_steps`` for a passive one)."""
+        when = self.when
+        if self.active or not isinstance(when, Every):
+            return ()
+        return range(when.next_step(k), end, when.period_steps)
 
     def is_due(self, k: int) -> bool:
         """True when the source acts at boundary ``k`` (default: at every stop, where it
@@ -206,9 +223,8 @@ class Schedule:
     def __init__(self, total_steps: int, sources: list):
         self.total_steps = total_steps
         self.sources = sources
-        self.active = [s.when for s in sources if s.active]
+        self.whens = [s.when for s in sources]
         self.passive_sources = [s for s in sources if not s.active]
-        self.passive = [s.when for s in self.passive_sources]
 
     def fire(self, stop: Stop, passive_only: bool = False) -> int | None:
         """Fire what is due at ``stop``; the barrier to wait for after the step, or None.
@@ -222,21 +238,17 @@ class Schedule:
                 source.fire(stop)
         return stop.send()
 
-    def _next(self, whens: list, k: int) -> int:
-        """The first boundary after ``k`` at which one of ``whens`` is due (at most the end)."""
-        nxt = self.total_steps
-        for when in whens:
-            step = when.next_step(k)
-            if step is not None and step < nxt:
-                nxt = step
-        return nxt
-
     def stretch(self, k: int) -> tuple[int, list[int]]:
         """From boundary ``k``: the boundary to integrate to, and the passive stops before it."""
+        end = self.total_steps
         if any(s.stops_every() for s in self.sources):
-            return self._next(self.active + self.passive, k), []
-        end = self._next(self.active, k)
+            steps = [when.next_step(k) for when in self.whens]
+            return min([end, *(step for step in steps if step is not None)]), []
+        for source in self.sources:
+            step = source.next_active(k)
+            if step is not None and step < end:
+                end = step
         stops: set[int] = set()
-        for p in self.passive:
-            stops.update(range(p.next_step(k), end, p.period_steps))
+        for source in self.passive_sources:
+            stops.update(source.passive_steps(k, end))
         return end, sorted(stops)

@@ -6,7 +6,10 @@ from hil.loop.schedule import AtTick, Source, StepClock, Stop
 
 
 class UartSource(Source):
-    """uart0 bytes into the board, due when the wire's next run has arrived.
+    """uart0 bytes into the board, due when the wire's next run has arrived; active only
+    at the run that completes a fix (the loop awaits the board's answer to it: the
+    other runs' barriers are acknowledged in passing, so the airframe is integrated
+    through them), and at every run while bursts overlap.
 
     Parameters
     ----------
@@ -20,8 +23,23 @@ class UartSource(Source):
     """
 
     def __init__(self, pacing, clock: StepClock, wire_faults, writer):
-        self.pacing, self.wire_faults, self.writer = pacing, wire_faults, writer
+        self.pacing, self.wire_faults, self.writer, self.clock = pacing, wire_faults, writer, clock
         self.when = AtTick(lambda k: pacing.wire.next_run_tick(), clock)
+
+    active = False
+
+    def next_active(self, k: int) -> int | None:
+        wire = self.pacing.wire
+        if wire.run_end_ticks() is None:
+            return self.when.next_step(k)
+        tick = wire.fix_end_tick()
+        return None if tick is None else max(k + 1, self.clock.first_step_at(tick))
+
+    def passive_steps(self, k: int, end: int) -> list[int]:
+        """The boundaries of the runs before ``end`` (the fix's last run's or later)."""
+        first_step_at = self.clock.first_step_at
+        steps = (max(k + 1, first_step_at(tick)) for tick in self.pacing.wire.run_end_ticks() or ())
+        return [step for step in steps if step < end]
 
     def hand_until(self, stop: Stop, until_tick: int) -> None:
         """Hand over the runs due by ``until_tick`` (a pilot edge's tick comes between)."""

@@ -94,6 +94,28 @@ class Wire:
         """Arrival tick of the end of the next run :meth:`due_runs` will give."""
         return self._next_run
 
+    def run_end_ticks(self) -> list[int] | None:
+        """Arrival ticks of the ends of every run :meth:`due_runs` will give, in order,
+        or None while bursts overlap (a run is then due only once the bytes before it
+        have arrived: only the next one is known, :meth:`next_run_tick`)."""
+        if not self._sorted:
+            return None
+        data, ticks, n = self.data, self.ticks, len(self.ticks)
+        out = []
+        star = data.find(b"*", self.pos)
+        while star >= 0:
+            out.append(ticks[star])
+            star = data.find(b"*", star + 1)
+        if self.pos < n and data[n - 1] != 0x2A:
+            out.append(ticks[n - 1])
+        return out
+
+    def fix_end_tick(self) -> int | None:
+        """Arrival tick of the queue's last ``*``: the end of the run that completes a
+        fix (:meth:`completes_fix`), None if it has been handed over."""
+        star = self.data.rfind(b"*", self.pos)
+        return self.ticks[star] if star >= 0 else None
+
     def _find_next_run(self) -> int | None:
         if self.pos >= len(self.ticks):
             return None

@@ -1,4 +1,5 @@
-"""Flying through the analog updates and states rows in one kernel call changes nothing:
+"""Flying through the analog updates, states rows and the uart0 runs that do not complete a
+fix in one kernel call changes nothing:
 the run gives the same files as one kernel call per stretch (docs/bench.md, loop step 4)."""
 from __future__ import annotations
 
@@ -33,7 +34,8 @@ def _no_wall(data: bytes) -> bytes:
 def stretch_by_stretch(self, k):
     """The loop's step 4 as one kernel call per stretch: every source active, so the
     loop stops at the next analog update, states row or anything else due."""
-    return min(self.total_steps, self._next(self.active + self.passive, k)), []
+    steps = [when.next_step(k) for when in self.whens]
+    return min([self.total_steps, *(step for step in steps if step is not None)]), []
 
 
 def files(run_dir):

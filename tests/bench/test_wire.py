@@ -45,6 +45,14 @@ def test_runs_match_the_byte_by_byte_rule():
             pos = 0
             while tick < (second + 1) * ACLK_HZ:
                 tick += rng.randint(1, 4000)
+                ends = wire.run_end_ticks()
+                if ends is not None:
+                    # Every run still to come, by the same rule with all bytes arrived;
+                    # the last '*' ends the run that completes the fix.
+                    rest = reference_runs(data, ticks, pos, max(ticks, default=0))
+                    assert ends == [ticks[end - 1] for _, end in rest]
+                    stars = [ticks[end - 1] for _, end in rest if data[end - 1] == ord("*")]
+                    assert wire.fix_end_tick() == (stars[-1] if stars else None)
                 want = reference_runs(data, ticks, pos, tick)
                 assert wire.due_runs(tick) == want, (trial, baud, tick)
                 if want:
