@@ -103,7 +103,9 @@ class Tree:
         self.hil = self.path / ".venv" / "bin" / "hil"
         self.name = self.path.name
         # Whether it has board.link (an older main does not).
-        self.has_link = "Literal[\"pty\", \"memory\"]" in (self.path / "hil" / "config.py").read_text()
+        # (hil/config.py, or the package hil/config/ it became)
+        sources = [self.path / "hil" / "config.py", *sorted((self.path / "hil" / "config").glob("*.py"))]
+        self.has_link = any("Literal[\"pty\", \"memory\"]" in p.read_text() for p in sources if p.is_file())
 
     def link(self, link: str) -> str | None:
         return link if self.has_link else None
