@@ -22,11 +22,11 @@ class UartSource(Source):
         uart0-rx.bin gets the bytes as the board gets them.
     """
 
+    active = False
+
     def __init__(self, pacing, clock: StepClock, wire_faults, writer):
         self.pacing, self.wire_faults, self.writer, self.clock = pacing, wire_faults, writer, clock
         self.when = AtTick(lambda k: pacing.wire.next_run_tick(), clock)
-
-    active = False
 
     def next_active(self, k: int) -> int | None:
         wire = self.pacing.wire
