@@ -33,7 +33,9 @@ from hil.link import LinkError
 from hil.link import io_protocol as iop
 from hil.loop.analog import AnalogSource
 from hil.loop.epochs import EpochSource
+from hil.loop.gps import GpsSource
 from hil.loop.pacing import LockStep, RealTime
+from hil.loop.params import LoopParams
 from hil.loop.pilot import PilotSource
 from hil.loop.recorder import EpochRecorder, EpochRows, EpochState, StatesLog
 from hil.loop.schedule import Schedule, Source, Stop
@@ -75,11 +77,14 @@ class Bench:
             faults = FaultPlan.none()
         self.faults = faults
         self.progress = progress
-        p = self.params = loop_params(cfg)
+        # The types imported at the top, not only inside hil.compose: a sweep imports
+        # hil.bench before it forks its workers (hil.sweep.task.preload).
+        p: LoopParams = loop_params(cfg)
+        self.params = p
         self.steps = steps(cfg)
         self.world = World(cfg, rng=np.random.default_rng([p.seed, 201]), n_steps=self.steps.total)
         frame = LocalFrame(p.origin_deg[0], p.origin_deg[1], 0.0)
-        self.gps = gps_source(cfg, frame, faults)
+        self.gps: GpsSource = gps_source(cfg, frame, faults)
         # The safety pilot of thesis 7.3 (hil/pilot): None unless the run involves it.
         pilot = pilot_session(cfg, math.radians(self.world.trim.theta_deg))
         has_io = board.io is not None

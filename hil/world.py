@@ -23,6 +23,7 @@ from hil.dynamics.params import AEROSONDE
 from hil.dynamics.trim import trim
 from hil.sensors.ir import IrPairParams, ir_voltages
 from hil.sensors.pressure import A0_REF_V, pressure_sensor_v, static_pressure_sensor_v
+from hil.world_setup import WorldSetup
 
 
 class World:
@@ -40,7 +41,8 @@ class World:
     """
 
     def __init__(self, cfg, rng=None, n_steps: int | None = None):
-        ws = self.setup = compose.world_setup(cfg)
+        ws: WorldSetup = compose.world_setup(cfg)
+        self.setup = ws
         # The compiled kernel only for a flight long enough to earn its loading back.
         self._kernels = jit.kernels_for(n_steps)        # (steps, segments)
         self.rng = rng
