@@ -33,7 +33,9 @@ from hil.link import LinkError
 from hil.link import io_protocol as iop
 from hil.loop.analog import AnalogSource
 from hil.loop.epochs import EpochSource
+from hil.loop.gps import GpsSource
 from hil.loop.pacing import LockStep, RealTime
+from hil.loop.params import LoopParams
 from hil.loop.pilot import PilotSource
 from hil.loop.recorder import EpochRecorder, EpochRows, EpochState, StatesLog
 from hil.loop.schedule import Schedule, Source, Stop
@@ -75,11 +77,14 @@ class Bench:
             faults = FaultPlan.none()
         self.faults = faults
         self.progress = progress
-        p = self.params = loop_params(cfg)
+        # The types imported at the top, not only inside hil.compose: a sweep imports
+        # hil.bench before it forks its workers (hil.sweep.task.preload).
+        p: LoopParams = loop_params(cfg)
+        self.params = p
         self.steps = steps(cfg)
         self.world = World(cfg, rng=np.random.default_rng([p.seed, 201]), n_steps=self.steps.total)
         frame = LocalFrame(p.origin_deg[0], p.origin_deg[1], 0.0)
-        self.gps = gps_source(cfg, frame, faults)
+        self.gps: GpsSource = gps_source(cfg, frame, faults)
         # The safety pilot of thesis 7.3 (hil/pilot): None unless the run involves it.
         pilot = pilot_session(cfg, math.radians(self.world.trim.theta_deg))
         has_io = board.io is not None
@@ -199,11 +204,11 @@ class Bench:
             writer.write_summary(self.summary(complete=self.error is None))
         return self.result(complete=True)
 
-    def _stop(self, schedule: Schedule, k: int) -> int | None:
-        """At boundary ``k``, fire what is due. Returns the barrier to wait for after the
-        step, or None."""
+    def _stop(self, schedule: Schedule, k: int, passive_only: bool = False) -> int | None:
+        """At boundary ``k``, fire what is due (``passive_only``: a passive stop of
+        :meth:`Schedule.stretch`). Returns the barrier to wait for after the step, or None."""
         b = self.sim_ticks = self.writer.io_tick = self.steps.clock.tick(k)
-        return schedule.fire(Stop(k, b, k / self.steps.steps_per_s, self.pacing, self._announce))
+        return schedule.fire(Stop(k, b, k / self.steps.steps_per_s, self.pacing, self._announce), passive_only)
 
     def _announce(self, name: str) -> None:
         """A fault names itself in the epoch's ``faults`` column as it acts."""
@@ -247,7 +252,8 @@ class Bench:
                 return j, True
             if j == end:
                 break
-            self._stop(schedule, j)     # only passive sources are due here
+            sync = self._stop(schedule, j, passive_only=True)     # only passive sources are due here
+            assert sync is None, "a passive stop set a barrier to await"
         world.state, world.controls = last
         return end, False
 
