@@ -232,11 +232,9 @@ def _native_body(native: dict) -> str:
     return "\n".join(out)
 
 
-def render_report(run_dir: Path | str) -> str:
-    """The page for a run directory, as text (see the module docstring)."""
-    run_dir = Path(run_dir)
-    s = _read_summary(run_dir)
-    ident = read_identity(run_dir)
+def _heading(run_dir: Path, s: dict, ident: dict) -> tuple[str, list[str]]:
+    """The page's title, and its first lines: the status, what was scored and, when the
+    run failed or left no summary, the failure."""
     state = status(s) if s else "ERROR"
     title = f"HIL run {s.get('scenario') or ident.get('scenario') or run_dir.name}: {headline(s) if s else state}"
     parts = [f"<h1>{escape(title)}</h1>",
@@ -248,77 +246,92 @@ def render_report(run_dir: Path | str) -> str:
     if s.get("error") or not s:
         parts.append(_section("error", "Board or link failure",
                               f"<pre>{escape(str(s.get('error') or 'no summary.json in this directory'))}</pre>"))
+    return title, parts
 
+
+def _criteria_section(s: dict) -> str:
+    """Each criterion with its mark, value and limit."""
     crit = criteria_texts(s)
-    parts.append(_section("criteria", "Criteria", _table(
+    return _section("criteria", "Criteria", _table(
         ("result", "criterion", "value", "", "limit"),
         [(t.mark, t.name, t.value, t.relation, t.limit) for t in crit], num_cols=(2, 4),
-        cls={0: lambda row: row[0]}) if crit else _empty("no criterion was evaluated")))
+        cls={0: lambda row: row[0]}) if crit else _empty("no criterion was evaluated"))
 
-    flight = [r for r in figure_rows(s) if r[0] not in _TIMING_LABELS]
-    identity = [r for r in run_properties(ident, s) if r[0] in _IDENTITY_KEYS]
+
+def _timing(s: dict) -> list[tuple]:
+    """The Timing rows: the time figures, the loop's timings and how the board ran."""
     timing = [r for r in figure_rows(s) if r[0] in _TIMING_LABELS] + timing_rows(s)
     board = s.get("board") or {}
     if board:
         timing.append(("board", f"{board.get('kind')}, {'lock-step' if board.get('lockstep') else 'real time'}, "
                                 f"commands from {board.get('command_source')}"))
-    parts.append('<div class="grid">')
-    parts.append(_section("summary", "Summary", _table(("figure", "value"), flight, num_cols=(1,))
-                          if flight else _empty("no epoch was flown")))
-    parts.append(_section("run", "Run", _table(("property", "value"), identity)))
+    return timing
+
+
+def _changes_section(ident: dict) -> str:
+    """What the run changed from its configuration file (``--set``, ``--board``, ...)."""
     changes = change_texts(ident)
-    parts.append(_section("changes", "Configuration changes", (
+    return _section("changes", "Configuration changes", (
         f"<p>What this run changed from {escape(str(ident.get('config') or 'its file'))} "
         "(--set, --board, ...):</p><ul>" + "".join(f"<li><code>{escape(c)}</code></li>" for c in changes) + "</ul>")
         if changes else _empty("none: the run is its configuration file as written"
                                if ident.get("config_changes") is not None else
-                               "not known (the configuration file could not be read again)")))
-    parts.append(_section("timing", "Timing", _table(("", "value"), timing, num_cols=(1,))
-                          if timing else _empty("no timing")))
-    switches = s.get("waypoint_switches") or []
-    parts.append(_section("switches", "Waypoint switches", _table(
-        ("to waypoint", "t"), [(w.get("index"), f"{number(w.get('t_s'), 0)} s") for w in switches], num_cols=(0, 1))
-        if switches else _empty("none")))
-    parts.append("</div>")
+                               "not known (the configuration file could not be read again)"))
 
+
+def _overview(s: dict, ident: dict) -> list[str]:
+    """The grid of small tables side by side: summary, run, changes, timing, switches."""
+    flight = [r for r in figure_rows(s) if r[0] not in _TIMING_LABELS]
+    identity = [r for r in run_properties(ident, s) if r[0] in _IDENTITY_KEYS]
+    timing = _timing(s)
+    switches = s.get("waypoint_switches") or []
+    return ['<div class="grid">',
+            _section("summary", "Summary", _table(("figure", "value"), flight, num_cols=(1,))
+                     if flight else _empty("no epoch was flown")),
+            _section("run", "Run", _table(("property", "value"), identity)),
+            _changes_section(ident),
+            _section("timing", "Timing", _table(("", "value"), timing, num_cols=(1,))
+                     if timing else _empty("no timing")),
+            _section("switches", "Waypoint switches", _table(
+                ("to waypoint", "t"), [(w.get("index"), f"{number(w.get('t_s'), 0)} s") for w in switches],
+                num_cols=(0, 1)) if switches else _empty("none")),
+            "</div>"]
+
+
+def _findings_section(s: dict) -> str:
+    """The firmware's findings, with a note when all came after the last waypoint switch."""
     findings = s.get("firmware_findings") or []
     ends = (s.get("scoring_window") or {}).get("ends_at_s")
     after = ends is not None and findings and all((f.get("t_s") or 0) >= ends for f in findings)
-    parts.append(_section("findings", "Firmware findings", (_table(
+    return _section("findings", "Firmware findings", (_table(
         ("first t", "kind", "where", "count", "last t"),
         [(f"{number(f.get('t_s'), 2)} s", f.get("kind", ""), f.get("where", ""), f.get("count", 1),
           f"{number(f.get('last_t_s', f.get('t_s')), 2)} s") for f in findings], num_cols=(0, 3, 4))
         + (_empty(f"All after the switch onto the last waypoint at {number(ends, 0)} s: the firmware has no "
                   "waypoint left to fly to (README, First run).") if after else ""))
-        if findings else _empty("none")))
+        if findings else _empty("none"))
 
-    native = s.get("native")
-    if isinstance(native, dict):
-        parts.append(_section("native", "Native firmware", _native_body(native)))
 
-    pilot = s.get("pilot_override")
-    if isinstance(pilot, dict):
-        # The safety pilot of thesis 7.3 (docs/pilot-override.md): a row per override window.
-        rows = []
-        for w in pilot.get("windows") or []:
-            bias = w.get("dac_bias_max_v") or {}
-            low, high = w.get("line_low_s"), w.get("line_high_s")
-            rows.append((f"{number(w.get('switch_off_s'), 2)} s", f"{number(w.get('switch_on_s'), 2)} s",
-                         "never" if low is None else f"{number(low, 3)} s",
-                         "" if low is None else "end of run" if high is None else f"{number(high, 3)} s",
-                         f"{number(bias.get('bank'), 3)} / {number(bias.get('pitch'), 3)} V",
-                         w.get("telemetry_records", ""),
-                         "; ".join(f.get("text", "") for f in w.get("findings") or []) or "none"))
-        parts.append(_section("pilot", "Remote pilot override", _table(
-            ("switch off", "switch on", "line low", "line high", "bias bank / pitch", "records", "findings"), rows,
-            num_cols=(0, 1, 2, 3, 5)) if rows else _empty(f"no override window; the line dropped "
-                                                       f"{len(pilot.get('line_drops') or [])} times")))
+def _pilot_section(pilot: dict) -> str:
+    """The safety pilot of thesis 7.3 (docs/pilot-override.md): a row per override window."""
+    rows = []
+    for w in pilot.get("windows") or []:
+        bias = w.get("dac_bias_max_v") or {}
+        low, high = w.get("line_low_s"), w.get("line_high_s")
+        rows.append((f"{number(w.get('switch_off_s'), 2)} s", f"{number(w.get('switch_on_s'), 2)} s",
+                     "never" if low is None else f"{number(low, 3)} s",
+                     "" if low is None else "end of run" if high is None else f"{number(high, 3)} s",
+                     f"{number(bias.get('bank'), 3)} / {number(bias.get('pitch'), 3)} V",
+                     w.get("telemetry_records", ""),
+                     "; ".join(f.get("text", "") for f in w.get("findings") or []) or "none"))
+    return _section("pilot", "Remote pilot override", _table(
+        ("switch off", "switch on", "line low", "line high", "bias bank / pitch", "records", "findings"), rows,
+        num_cols=(0, 1, 2, 3, 5)) if rows else _empty(f"no override window; the line dropped "
+                                                   f"{len(pilot.get('line_drops') or [])} times"))
 
-    faults = fault_texts(s)
-    parts.append(_section("faults", "Faults injected (shaded in the plots)",
-                          "<ul>" + "".join(f"<li>{escape(t)}</li>" for t in faults) + "</ul>"
-                          if faults else _empty("none")))
 
+def _plots_section(run_dir: Path) -> tuple[str, set[str]]:
+    """The plots found in the run directory, embedded; and the names of those shown."""
     figures, shown = [], set()
     for name, caption in PLOTS:
         uri = _png_data_uri(run_dir / name)
@@ -326,12 +339,33 @@ def render_report(run_dir: Path | str) -> str:
             shown.add(name)
             figures.append(f'<figure><img id="plot-{escape(name)}" alt="{escape(name)}" src="{uri}">'
                            f"<figcaption>{escape(caption)} ({escape(name)})</figcaption></figure>")
-    parts.append(_section("plots", "Plots", "\n".join(figures) if figures else
-                          _empty("no plots in this directory (output.plots = false, or the run had no epoch); "
-                                 "hil plot RUN_DIR draws them")))
+    return _section("plots", "Plots", "\n".join(figures) if figures else
+                    _empty("no plots in this directory (output.plots = false, or the run had no epoch); "
+                           "hil plot RUN_DIR draws them")), shown
 
+
+def render_report(run_dir: Path | str) -> str:
+    """The page for a run directory, as text (see the module docstring)."""
+    run_dir = Path(run_dir)
+    s = _read_summary(run_dir)
+    ident = read_identity(run_dir)
+    title, parts = _heading(run_dir, s, ident)
+    parts.append(_criteria_section(s))
+    parts.extend(_overview(s, ident))
+    parts.append(_findings_section(s))
+    native = s.get("native")
+    if isinstance(native, dict):
+        parts.append(_section("native", "Native firmware", _native_body(native)))
+    pilot = s.get("pilot_override")
+    if isinstance(pilot, dict):
+        parts.append(_pilot_section(pilot))
+    faults = fault_texts(s)
+    parts.append(_section("faults", "Faults injected (shaded in the plots)",
+                          "<ul>" + "".join(f"<li>{escape(t)}</li>" for t in faults) + "</ul>"
+                          if faults else _empty("none")))
+    plots, shown = _plots_section(run_dir)
+    parts.append(plots)
     parts.append(_section("files", "Files", _files_section(run_dir, shown)))
-
     return ("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
             f"<title>{escape(title)}</title>\n<style>{_CSS}</style>\n</head>\n<body>\n"
             + "\n".join(parts) + f"\n<script>{_SAVE_SCRIPT}</script>\n</body>\n</html>\n")
