@@ -187,6 +187,70 @@ def _finding_keys(run: Run, end_s: float) -> dict:
     return out
 
 
+def _same_fixes(a: Run, b: Run) -> None:
+    """:class:`CompareError` unless both runs have the same fix times (to 1 us)."""
+    ta, tb = a.t_s, b.t_s
+    if len(ta) != len(tb) or not np.allclose(ta, tb, atol=1e-6):
+        raise CompareError(f"the runs differ in length: {a.path} has {len(ta)} fixes "
+                           f"({ta[0]:g}-{ta[-1]:g} s), {b.path} has {len(tb)} fixes ({tb[0]:g}-{tb[-1]:g} s)")
+
+
+def _track_apart(a: Run, b: Run, keep: np.ndarray, end_s: float) -> dict:
+    """How far apart the tracks are (m): geometric distance both ways, and the
+    same-time separation of the fixes kept."""
+    track_a, track_b = a.track(end_s), b.track(end_s)
+    dists = np.concatenate([track_distance_m(track_a, track_b), track_distance_m(track_b, track_a)])
+    sep = np.hypot(a.epochs["north_m"][keep] - b.epochs["north_m"][keep],
+                   a.epochs["east_m"][keep] - b.epochs["east_m"][keep])
+    sep = sep[np.isfinite(sep)]
+    return {"max_m": float(np.max(dists)) if len(dists) else None,
+            "rms_m": float(np.sqrt(np.mean(dists ** 2))) if len(dists) else None,
+            "same_time_separation_max_m": float(np.max(sep)) if len(sep) else None,
+            "same_time_separation_rms_m": float(np.sqrt(np.mean(sep ** 2))) if len(sep) else None}
+
+
+def _switches_compared(a: Run, b: Run, end_s: float) -> dict:
+    """The waypoint switches before ``end_s``: paired by waypoint index with their time
+    difference (s), and those in one run only."""
+    def switches(run):
+        return {int(s["index"]): float(s["t_s"]) for s in run.summary.get("waypoint_switches") or []
+                if float(s["t_s"]) < end_s}
+    sa, sb = switches(a), switches(b)
+    pairs = [{"index": i, "a_t_s": sa[i], "b_t_s": sb[i], "dt_s": sb[i] - sa[i]} for i in sorted(set(sa) & set(sb))]
+    return {"pairs": pairs, "max_abs_dt_s": max((abs(p["dt_s"]) for p in pairs), default=0.0),
+            "only_in_a": sorted(set(sa) - set(sb)), "only_in_b": sorted(set(sb) - set(sa))}
+
+
+def _findings_in_one(a: Run, b: Run, end_s: float) -> dict:
+    """The findings (kind, place) before ``end_s`` that one run reports and the other not."""
+    fa, fb = _finding_keys(a, end_s), _finding_keys(b, end_s)
+
+    def finding_list(mine, other):
+        return [{"kind": k, "where": w, "first_t_s": mine[(k, w)]} for (k, w) in sorted(set(mine) - set(other))]
+    return {"only_in_a": finding_list(fa, fb), "only_in_b": finding_list(fb, fa)}
+
+
+def _exceeded(rep: dict, tol: dict) -> list[str]:
+    """One line per difference of the report ``rep`` that exceeds its tolerance."""
+    exceeded = []
+    for name, d in (("pitch command", rep["pitch_cmd_deg"]), ("bank command", rep["bank_cmd_deg"]),
+                    ("altitude", rep["alt_m"])):
+        if d["fixes_beyond"]:
+            first = d["first_beyond"]
+            exceeded.append(f"{name}: {d['fixes_beyond']} fixes beyond the tolerance, first at t = {first['t_s']:g} s")
+    sw, track, findings = rep["waypoint_switches"], rep["track"], rep["findings"]
+    if sw["max_abs_dt_s"] > tol["switch_s"]:
+        exceeded.append(f"waypoint switches: up to {sw['max_abs_dt_s']:g} s apart")
+    if sw["only_in_a"] or sw["only_in_b"]:
+        exceeded.append(f"waypoint switches in one run only: A {sw['only_in_a']}, B {sw['only_in_b']}")
+    if track["max_m"] is not None and track["max_m"] > tol["track_m"]:
+        exceeded.append(f"tracks: up to {track['max_m']:.2f} m apart")
+    if findings["only_in_a"] or findings["only_in_b"]:
+        exceeded.append(f"findings in one run only: {len(findings['only_in_a'])} in A, "
+                        f"{len(findings['only_in_b'])} in B")
+    return exceeded
+
+
 def compare_runs(a: Run, b: Run, tolerances: dict | None = None, span: str = "all") -> dict:
     """The back-to-back report of two runs (JSON-ready).
 
@@ -205,67 +269,26 @@ def compare_runs(a: Run, b: Run, tolerances: dict | None = None, span: str = "al
         The runs have different lengths or fix times.
     """
     tol = dict(DEFAULT_TOLERANCES if tolerances is None else tolerances)
-    ta, tb = a.t_s, b.t_s
-    if len(ta) != len(tb) or not np.allclose(ta, tb, atol=1e-6):
-        raise CompareError(f"the runs differ in length: {a.path} has {len(ta)} fixes "
-                           f"({ta[0]:g}-{ta[-1]:g} s), {b.path} has {len(tb)} fixes ({tb[0]:g}-{tb[-1]:g} s)")
+    _same_fixes(a, b)
     end_s = min(a.end_of_pattern_s(), b.end_of_pattern_s()) if span == "pattern" else math.inf
-    keep = ta < end_s
-    t = ta[keep]
-    pitch = _per_fix(t, a.pitch_deg[keep], b.pitch_deg[keep], tol["command_deg"])
-    bank = _per_fix(t, a.bank_deg[keep], b.bank_deg[keep], tol["command_deg"])
-    alt = _per_fix(t, a.epochs["alt_msl_m"][keep], b.epochs["alt_msl_m"][keep], tol["alt_m"])
-    track_a, track_b = a.track(end_s), b.track(end_s)
-    dists = np.concatenate([track_distance_m(track_a, track_b), track_distance_m(track_b, track_a)])
-    sep = np.hypot(a.epochs["north_m"][keep] - b.epochs["north_m"][keep],
-                   a.epochs["east_m"][keep] - b.epochs["east_m"][keep])
-    sep = sep[np.isfinite(sep)]
-
-    def switches(run):
-        return {int(s["index"]): float(s["t_s"]) for s in run.summary.get("waypoint_switches") or []
-                if float(s["t_s"]) < end_s}
-    sa, sb = switches(a), switches(b)
-    pairs = [{"index": i, "a_t_s": sa[i], "b_t_s": sb[i], "dt_s": sb[i] - sa[i]} for i in sorted(set(sa) & set(sb))]
-    only = {"a": sorted(set(sa) - set(sb)), "b": sorted(set(sb) - set(sa))}
-    fa, fb = _finding_keys(a, end_s), _finding_keys(b, end_s)
-
-    def finding_list(mine, other):
-        return [{"kind": k, "where": w, "first_t_s": mine[(k, w)]} for (k, w) in sorted(set(mine) - set(other))]
-    findings = {"only_in_a": finding_list(fa, fb), "only_in_b": finding_list(fb, fa)}
-
-    track = {"max_m": float(np.max(dists)) if len(dists) else None,
-             "rms_m": float(np.sqrt(np.mean(dists ** 2))) if len(dists) else None,
-             "same_time_separation_max_m": float(np.max(sep)) if len(sep) else None,
-             "same_time_separation_rms_m": float(np.sqrt(np.mean(sep ** 2))) if len(sep) else None}
-    switch_max = max((abs(p["dt_s"]) for p in pairs), default=0.0)
-    exceeded = []
-    for name, d in (("pitch command", pitch), ("bank command", bank), ("altitude", alt)):
-        if d["fixes_beyond"]:
-            fb_ = d["first_beyond"]
-            exceeded.append(f"{name}: {d['fixes_beyond']} fixes beyond the tolerance, first at t = {fb_['t_s']:g} s")
-    if switch_max > tol["switch_s"]:
-        exceeded.append(f"waypoint switches: up to {switch_max:g} s apart")
-    if only["a"] or only["b"]:
-        exceeded.append(f"waypoint switches in one run only: A {only['a']}, B {only['b']}")
-    if track["max_m"] is not None and track["max_m"] > tol["track_m"]:
-        exceeded.append(f"tracks: up to {track['max_m']:.2f} m apart")
-    if findings["only_in_a"] or findings["only_in_b"]:
-        exceeded.append(f"findings in one run only: {len(findings['only_in_a'])} in A, "
-                        f"{len(findings['only_in_b'])} in B")
-    return {
+    keep = a.t_s < end_s
+    t = a.t_s[keep]
+    rep = {
         "run_a": str(a.path), "run_b": str(b.path),
         "board_a": (a.summary.get("board") or {}).get("kind"), "board_b": (b.summary.get("board") or {}).get("kind"),
         "command_source": {"a": a.command_source, "b": b.command_source},
         "span": span, "fixes": int(keep.sum()), "end_s": None if math.isinf(end_s) else end_s,
         "tolerances": tol,
-        "pitch_cmd_deg": pitch, "bank_cmd_deg": bank, "alt_m": alt,
-        "waypoint_switches": {"pairs": pairs, "max_abs_dt_s": switch_max, "only_in_a": only["a"],
-                              "only_in_b": only["b"]},
-        "track": track,
-        "findings": findings,
-        "exceeded": exceeded,
-        "within_tolerances": not exceeded,
+        "pitch_cmd_deg": _per_fix(t, a.pitch_deg[keep], b.pitch_deg[keep], tol["command_deg"]),
+        "bank_cmd_deg": _per_fix(t, a.bank_deg[keep], b.bank_deg[keep], tol["command_deg"]),
+        "alt_m": _per_fix(t, a.epochs["alt_msl_m"][keep], b.epochs["alt_msl_m"][keep], tol["alt_m"]),
+        "waypoint_switches": _switches_compared(a, b, end_s),
+        "track": _track_apart(a, b, keep, end_s),
+        "findings": _findings_in_one(a, b, end_s),
     }
+    rep["exceeded"] = _exceeded(rep, tol)
+    rep["within_tolerances"] = not rep["exceeded"]
+    return rep
 
 
 def report_text(rep: dict) -> str:
