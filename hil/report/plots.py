@@ -66,6 +66,68 @@ def _after_window(run: RunData) -> float | None:
 LONG_TAIL_RATIO = 1.0
 
 
+def _waypoints_drawn(ax, wps: list[tuple[float, float]]) -> None:
+    """The planned path (dotted), and each waypoint position once, labelled with the
+    indices that share it."""
+    if len(wps) >= 2:
+        n, e = zip(*wps)
+        ax.plot(e, n, ls=":", color="0.5", lw=1, label="path", gid="path")
+    if wps:
+        positions = _unique_waypoints(wps)
+        ax.scatter([p[1] for p, _ in positions], [p[0] for p, _ in positions], marker="s", s=40,
+                   facecolor="none", edgecolor="k", zorder=3, label="waypoints", gid="waypoints")
+        for (pn, pe), idx in positions:
+            ax.annotate(",".join(map(str, idx)), (pe, pn), xytext=(6, 6), textcoords="offset points",
+                        fontsize=9, gid="waypoint-label")
+
+
+def _override_track(ax, run: RunData, t: np.ndarray, north: np.ndarray, east: np.ndarray) -> None:
+    """The track while the safety pilot flew, thick over the flown one."""
+    for i, (off, on) in enumerate(run.override_windows):
+        inside = (t >= off) & (t < on)
+        if inside.any():
+            ax.plot(np.where(inside, east, np.nan), np.where(inside, north, np.nan), color="C4", lw=2.5,
+                    alpha=0.6, label="safety pilot" if i == 0 else None, gid="override-track")
+
+
+def _switch_marks(ax, run: RunData, t: np.ndarray, north: np.ndarray, east: np.ndarray) -> None:
+    """A cross where the track was at each waypoint switch (interpolated in time)."""
+    ok = np.isfinite(t) & np.isfinite(north) & np.isfinite(east)
+    ts = [s for _, s in run.switches if ok.any() and t[ok][0] <= s <= t[ok][-1]]
+    if ts:
+        ax.plot(np.interp(ts, t[ok], east[ok]), np.interp(ts, t[ok], north[ok]), "x", color="C3",
+                ms=9, mew=2, ls="none", label="waypoint switch", gid="switches")
+
+
+def _flown_track(ax, run: RunData, t, north: np.ndarray, east: np.ndarray) -> str:
+    """The track flown: scored, after the scoring window, the start, the safety pilot's
+    part and the switches; returns what the title adds when the view is cut."""
+    ends = _after_window(run)
+    after = (t > ends) if t is not None and ends is not None else np.zeros(north.shape, bool)
+    scored = ~after
+    if after.any():
+        # One point of overlap, so the two lines join.
+        joined = after | np.roll(after, -1)
+        ax.plot(np.where(joined, east, np.nan), np.where(joined, north, np.nan), color="0.55", ls="--", lw=1,
+                label=f"after t = {ends:g} s (not scored)", gid="track-after")
+    ax.plot(np.where(scored, east, np.nan), np.where(scored, north, np.nan), color="C0", lw=1.2,
+            label="flown", gid="track")
+    first = np.flatnonzero(np.isfinite(north) & np.isfinite(east))
+    if first.size:
+        ax.plot(east[first[0]], north[first[0]], "o", color="C2", label="start", gid="start")
+    if t is not None:
+        _override_track(ax, run, t, north, east)
+    if t is not None and run.switches:
+        _switch_marks(ax, run, t, north, east)
+    view = _pattern_view(run.waypoints, north[scored], east[scored], north, east)
+    if view is None:
+        return ""
+    (e_lo, e_hi), (n_lo, n_hi) = view
+    ax.set_xlim(e_lo, e_hi)
+    ax.set_ylim(n_lo, n_hi)
+    return f"\n(the flight after t = {ends:g} s leaves the view)"
+
+
 def ground_track_figure(run: RunData) -> Figure:
     """North vs east: the flown track, the waypoints (numbered) and the switch points.
 
@@ -80,51 +142,11 @@ def ground_track_figure(run: RunData) -> Figure:
     fig = Figure(figsize=(7, 7))
     FigureCanvasAgg(fig)
     ax = fig.add_subplot()
-    wps = run.waypoints
-    if len(wps) >= 2:
-        n, e = zip(*wps)
-        ax.plot(e, n, ls=":", color="0.5", lw=1, label="path", gid="path")
-    if wps:
-        positions = _unique_waypoints(wps)
-        ax.scatter([p[1] for p, _ in positions], [p[0] for p, _ in positions], marker="s", s=40,
-                   facecolor="none", edgecolor="k", zorder=3, label="waypoints", gid="waypoints")
-        for (pn, pe), idx in positions:
-            ax.annotate(",".join(map(str, idx)), (pe, pn), xytext=(6, 6), textcoords="offset points",
-                        fontsize=9, gid="waypoint-label")
+    _waypoints_drawn(ax, run.waypoints)
     t, north, east = (run.column("states", k) for k in ("t_s", "north_m", "east_m"))
     title = f"Ground track: {run.title}"
     if north is not None and east is not None:
-        ends = _after_window(run)
-        after = (t > ends) if t is not None and ends is not None else np.zeros(north.shape, bool)
-        scored = ~after
-        if after.any():
-            # One point of overlap, so the two lines join.
-            joined = after | np.roll(after, -1)
-            ax.plot(np.where(joined, east, np.nan), np.where(joined, north, np.nan), color="0.55", ls="--", lw=1,
-                    label=f"after t = {ends:g} s (not scored)", gid="track-after")
-        ax.plot(np.where(scored, east, np.nan), np.where(scored, north, np.nan), color="C0", lw=1.2,
-                label="flown", gid="track")
-        first = np.flatnonzero(np.isfinite(north) & np.isfinite(east))
-        if first.size:
-            ax.plot(east[first[0]], north[first[0]], "o", color="C2", label="start", gid="start")
-        if t is not None:
-            for i, (off, on) in enumerate(run.override_windows):
-                inside = (t >= off) & (t < on)
-                if inside.any():
-                    ax.plot(np.where(inside, east, np.nan), np.where(inside, north, np.nan), color="C4", lw=2.5,
-                            alpha=0.6, label="safety pilot" if i == 0 else None, gid="override-track")
-        if t is not None and run.switches:
-            ok = np.isfinite(t) & np.isfinite(north) & np.isfinite(east)
-            ts = [s for _, s in run.switches if ok.any() and t[ok][0] <= s <= t[ok][-1]]
-            if ts:
-                ax.plot(np.interp(ts, t[ok], east[ok]), np.interp(ts, t[ok], north[ok]), "x", color="C3",
-                        ms=9, mew=2, ls="none", label="waypoint switch", gid="switches")
-        view = _pattern_view(wps, north[scored], east[scored], north, east)
-        if view is not None:
-            (e_lo, e_hi), (n_lo, n_hi) = view
-            ax.set_xlim(e_lo, e_hi)
-            ax.set_ylim(n_lo, n_hi)
-            title += f"\n(the flight after t = {ends:g} s leaves the view)"
+        title += _flown_track(ax, run, t, north, east)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("east (m)")
     ax.set_ylabel("north (m)")
@@ -251,6 +273,95 @@ def _fit_y(ax, t_max: float) -> None:
         ax.set_ylim(lo - pad, hi + pad)
 
 
+def _time_span(run: RunData) -> tuple[float, float, str]:
+    """The run's last time, the time axis's end (s) and the figure's title: a run whose
+    flight after the scoring window is long is cut a little after the window."""
+    t_all = [c for c in (run.column("states", "t_s"), run.column("epochs", "t_s")) if c is not None]
+    t_end = max((float(np.nanmax(c)) for c in t_all), default=0.0)
+    ends = _after_window(run)
+    t_max, title = t_end, f"HIL run: {run.title}"
+    if ends is not None and t_end - ends > LONG_TAIL_RATIO * ends:
+        t_max = ends + max(10.0, 0.1 * ends)
+        title += f"\n(t > {t_max:.0f} s not shown: the {t_end - ends:.0f} s flown after the last waypoint)"
+    return t_end, t_max, title
+
+
+def _line(ax, found, gid: str, label: str, style: str, step: bool = False) -> None:
+    """A (time, values, column) of :func:`_first` as a line, or as steps for a value
+    held between updates; nothing when the run lacks it."""
+    if found is None:
+        return
+    t, y, _ = found
+    if step:
+        ax.step(t, y, style, where="post", lw=1, label=label, gid=gid)
+    else:
+        ax.plot(t, y, style, lw=1.2, label=label, gid=gid)
+
+
+def _altitude_panel(ax, run: RunData) -> None:
+    """Altitude flown and desired (per epoch, or the summary's one h_d)."""
+    _line(ax, _first(run, [("states", "alt_msl_m"), ("epochs", "alt_msl_m")]), "altitude-actual", "actual", "C0-")
+    desired = _first(run, [("epochs", "alt_desired_m")])
+    if desired is not None:
+        _line(ax, desired, "altitude-desired", "desired", "C1--", step=True)
+    elif isinstance(run.summary.get("h_d_m"), (int, float)):
+        ax.axhline(run.summary["h_d_m"], color="C1", ls="--", lw=1, label="desired (h_d)", gid="altitude-desired")
+    ax.set_ylabel("altitude MSL (m)")
+
+
+def _attitude_panel(ax, run: RunData, what: str, actual: str, cmd: str) -> None:
+    """Bank or pitch flown and commanded (the states' applied command, else the DAC's,
+    else the telemetry's), with the telemetry's as dots when it is not the line."""
+    _line(ax, _first(run, [("states", actual), ("epochs", actual)]), f"{what}-actual", "actual", "C0-")
+    _line(ax, _first(run, [("states", f"{cmd}_cmd_deg"), ("epochs", f"{cmd}_cmd_dac_deg"),
+                           ("epochs", f"{cmd}_cmd_tlm_deg")]),
+          f"{what}-commanded", "commanded", "C1--", step=True)
+    if run.column("states", f"{cmd}_cmd_deg") is not None or run.column("epochs", f"{cmd}_cmd_dac_deg") is not None:
+        tlm = _first(run, [("epochs", f"{cmd}_cmd_tlm_deg")])
+        if tlm is not None:
+            ax.plot(tlm[0], tlm[1], "C3.", ms=3, label="telemetry", gid=f"{what}-telemetry")
+    ax.set_ylabel(f"{what} (deg)")
+
+
+def _shade_panels(axes, run: RunData, t_end: float, colours: dict[str, str]) -> None:
+    """On every panel: the switch times, the override windows, the faults (``colours``
+    by kind), what is not scored, the grid and the panel's legend."""
+    switch_times = [s for _, s in run.switches]
+    window = run.scoring_window
+    for ax in axes:
+        if switch_times:
+            # One collection per panel, not one line per switch.
+            ax.vlines(switch_times, 0.0, 1.0, transform=ax.get_xaxis_transform(), colors="0.7",
+                      linestyles=":", lw=0.8, gid="switch-time")
+        for off, on in run.override_windows:
+            ax.axvspan(off, on, color="C4", alpha=0.15, lw=0, gid="override-window")
+        for kind, start, end in run.fault_windows:
+            if end is not None and end == start:
+                ax.axvline(start, color=colours[kind], lw=1.2, alpha=0.8, gid="fault-event")
+            else:
+                ax.axvspan(start, t_end if end is None else end, color=colours[kind], alpha=0.18, lw=0,
+                           gid="fault-window")
+        if window is not None:
+            spans = [(0.0, window[0])] + ([(window[1], max(t_end, window[1]))] if window[1] is not None else [])
+            for a, b in spans:
+                ax.axvspan(a, b, facecolor="none", hatch="///", edgecolor="0.85", lw=0, gid="unscored")
+        ax.grid(True, alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(loc="upper left" if ax is axes[4] else "lower right" if ax is axes[0] else "upper right",
+                      fontsize=7, framealpha=0.85, ncol=3 if ax is axes[4] else 1)
+
+
+def _shading_legend(run: RunData, colours: dict[str, str]) -> list:
+    """Handles saying what the shading and the dotted lines of every panel mean."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+    return ([Line2D([], [], color="0.7", ls=":", lw=0.8, label="waypoint switch")] if run.switches else []) \
+        + ([Patch(color="C4", alpha=0.15, label="safety pilot")] if run.override_windows else []) \
+        + [Patch(color=c, alpha=0.3, label=f"fault: {k}") for k, c in colours.items()] \
+        + ([Patch(facecolor="none", hatch="///", edgecolor="0.7", label="not scored")]
+           if run.scoring_window is not None else [])
+
+
 def fig7_4_figure(run: RunData) -> Figure:
     """Course, altitude, bank and pitch (commanded vs actual) and cross-track error vs time.
 
@@ -265,81 +376,18 @@ def fig7_4_figure(run: RunData) -> Figure:
     fig = Figure(figsize=(8, 11))
     FigureCanvasAgg(fig)
     axes = fig.subplots(5, 1, sharex=True)
-    switch_times = [s for _, s in run.switches]
-    t_all = [c for c in (run.column("states", "t_s"), run.column("epochs", "t_s")) if c is not None]
-    t_end = max((float(np.nanmax(c)) for c in t_all), default=0.0)
-    ends = _after_window(run)
-    t_max, title = t_end, f"HIL run: {run.title}"
-    if ends is not None and t_end - ends > LONG_TAIL_RATIO * ends:
-        t_max = ends + max(10.0, 0.1 * ends)
-        title += f"\n(t > {t_max:.0f} s not shown: the {t_end - ends:.0f} s flown after the last waypoint)"
-
-    def line(ax, found, gid, label, style, step=False):
-        if found is None:
-            return
-        t, y, _ = found
-        if step:
-            ax.step(t, y, style, where="post", lw=1, label=label, gid=gid)
-        else:
-            ax.plot(t, y, style, lw=1.2, label=label, gid=gid)
-
+    t_end, t_max, title = _time_span(run)
     _course_panel(axes[0], run)
-
-    ax = axes[1]
-    line(ax, _first(run, [("states", "alt_msl_m"), ("epochs", "alt_msl_m")]), "altitude-actual", "actual", "C0-")
-    desired = _first(run, [("epochs", "alt_desired_m")])
-    if desired is not None:
-        line(ax, desired, "altitude-desired", "desired", "C1--", step=True)
-    elif isinstance(run.summary.get("h_d_m"), (int, float)):
-        ax.axhline(run.summary["h_d_m"], color="C1", ls="--", lw=1, label="desired (h_d)", gid="altitude-desired")
-    ax.set_ylabel("altitude MSL (m)")
-
-    for ax, what, actual, cmd in ((axes[2], "bank", "phi_deg", "roll"), (axes[3], "pitch", "theta_deg", "pitch")):
-        line(ax, _first(run, [("states", actual), ("epochs", actual)]), f"{what}-actual", "actual", "C0-")
-        line(ax, _first(run, [("states", f"{cmd}_cmd_deg"), ("epochs", f"{cmd}_cmd_dac_deg"),
-                              ("epochs", f"{cmd}_cmd_tlm_deg")]),
-             f"{what}-commanded", "commanded", "C1--", step=True)
-        if run.column("states", f"{cmd}_cmd_deg") is not None or run.column("epochs", f"{cmd}_cmd_dac_deg") is not None:
-            tlm = _first(run, [("epochs", f"{cmd}_cmd_tlm_deg")])
-            if tlm is not None:
-                ax.plot(tlm[0], tlm[1], "C3.", ms=3, label="telemetry", gid=f"{what}-telemetry")
-        ax.set_ylabel(f"{what} (deg)")
-
+    _altitude_panel(axes[1], run)
+    _attitude_panel(axes[2], run, "bank", "phi_deg", "roll")
+    _attitude_panel(axes[3], run, "pitch", "theta_deg", "pitch")
     _cross_track_panel(axes[4], run, t_max)
     axes[4].set_xlabel("t (s)")
-
-    window = run.scoring_window
-    faults = run.fault_windows
-    kinds = list(dict.fromkeys(k for k, _, _ in faults))
+    kinds = dict.fromkeys(k for k, _, _ in run.fault_windows)
     colours = {k: f"C{5 + i % 5}" for i, k in enumerate(kinds)}
-    for ax in axes:
-        if switch_times:
-            # One collection per panel, not one line per switch.
-            ax.vlines(switch_times, 0.0, 1.0, transform=ax.get_xaxis_transform(), colors="0.7",
-                      linestyles=":", lw=0.8, gid="switch-time")
-        for off, on in run.override_windows:
-            ax.axvspan(off, on, color="C4", alpha=0.15, lw=0, gid="override-window")
-        for kind, start, end in faults:
-            if end is not None and end == start:
-                ax.axvline(start, color=colours[kind], lw=1.2, alpha=0.8, gid="fault-event")
-            else:
-                ax.axvspan(start, t_end if end is None else end, color=colours[kind], alpha=0.18, lw=0,
-                           gid="fault-window")
-        if window is not None:
-            spans = [(0.0, window[0])] + ([(window[1], max(t_end, window[1]))] if window[1] is not None else [])
-            for a, b in spans:
-                ax.axvspan(a, b, facecolor="none", hatch="///", edgecolor="0.85", lw=0, gid="unscored")
-        ax.grid(True, alpha=0.3)
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(loc="upper left" if ax is axes[4] else "lower right" if ax is axes[0] else "upper right",
-                      fontsize=7, framealpha=0.85, ncol=3 if ax is axes[4] else 1)
+    _shade_panels(axes, run, t_end, colours)
     # What the shading and the dotted lines of every panel mean: one legend for all.
-    from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch
-    shared = ([Line2D([], [], color="0.7", ls=":", lw=0.8, label="waypoint switch")] if switch_times else []) \
-        + ([Patch(color="C4", alpha=0.15, label="safety pilot")] if run.override_windows else []) \
-        + [Patch(color=colours[k], alpha=0.3, label=f"fault: {k}") for k in kinds] \
-        + ([Patch(facecolor="none", hatch="///", edgecolor="0.7", label="not scored")] if window is not None else [])
+    shared = _shading_legend(run, colours)
     height_in = fig.get_size_inches()[1]
     top_in = 0.45 + 0.2 * title.count("\n") + (0.25 if shared else 0.0)
     if shared:
