@@ -190,6 +190,91 @@ def telemetry():
     """Decode the flight computer's radio-modem telemetry (uart0 TX)."""
 
 
+class _Replay:
+    """The decoded items sent on over MAVLink at the capture's pace (``--speed``), each
+    at its record's GPS time; counts the records sent."""
+
+    def __init__(self, gs, feed, speed: float):
+        from hil.groundstation.clock import Pacer
+        from hil.groundstation.session import ReplayTime
+        self.gs, self.feed = gs, feed
+        self.time, self.pacer = ReplayTime(), Pacer(speed, CLOCK, idle=gs.service)
+        self.sent = 0
+
+    def send(self, item, flags) -> int:
+        """Wait for the item's time, send it; returns the records sent so far."""
+        t_s = self.time.of(item)
+        self.pacer.wait_until(t_s)
+        self.feed.item(item, t_s, flags)
+        self.sent += item.kind == "record"
+        return self.sent
+
+
+def _check_kml_target(kml_path: str) -> None:
+    """Exit 2 unless the KML's directory is writable. Checked before the decoding prints
+    anything: a KML that cannot be written is a usage error, not a failure after the
+    whole CSV. (Nothing is created here.)"""
+    parent = Path(kml_path).parent
+    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+        _fail(f"cannot write {kml_path}: {parent} is not a writable directory")
+
+
+def _open_capture(capture: str, name: str):
+    """The capture as a binary stream (stdin for '-'), or exit 2 saying why not."""
+    try:
+        return sys.stdin.buffer if capture == "-" else open(capture, "rb")
+    except OSError as exc:
+        _fail(f"cannot read capture {name}: {exc.strerror or exc}")
+
+
+def _capture_size(stream, capture: str) -> int | None:
+    """The capture's size in bytes when it is a file that has one (for the progress)."""
+    try:
+        return (os.fstat(stream.fileno()).st_size if capture != "-" else None) or None
+    except (OSError, ValueError):
+        return None
+
+
+def _decode_to_stdout(stream, name: str, dec: TelemetryDecoder, fmt: str, on_item, progress: _Progress,
+                      replay: _Replay | None) -> _Sink:
+    """Decode the capture a chunk at a time onto stdout, the progress said as it goes;
+    a reader of stdout that goes away (``| head``) ends the process quietly, a stdout
+    that cannot be written ends it with exit 2."""
+    try:
+        sink = _Sink(sys.stdout, fmt, on_item=on_item)
+        while True:
+            try:
+                chunk = stream.read(CHUNK_BYTES)
+            except OSError as exc:
+                _fail(f"cannot read capture {name} at byte {dec.stream_offset}: {exc.strerror or exc}")
+            if not chunk:
+                break
+            sink.emit(dec.feed(chunk))
+            progress.tick(replay.sent if replay is not None else None)
+        sink.emit(dec.flush())
+    except BrokenPipeError:
+        # The reader of our output went away (`| head`): not an error of the capture.
+        sys.stderr.close()
+        os._exit(0)
+    except OSError as exc:
+        click.echo(f"error: cannot write the decoded records to stdout: {exc.strerror or exc}", err=True)
+        os._exit(EXIT_BAD_INPUT)   # stdout cannot take even the interpreter's last flush
+    return sink
+
+
+def _write_kml(kml_path: str, records: list[Record], date_text, context, capture: str, name: str) -> None:
+    """The telemetry track as KML, with the run's waypoints and truth when the capture
+    is in a run directory; exit 2 when it cannot be written."""
+    from hil.groundstation.kml import write_flight_kml
+    try:
+        write_flight_kml(kml_path, records, _capture_date(date_text, context, capture), context,
+                         Path(capture).parent if context else None,
+                         name=context.name if context and context.name else Path(name).name)
+    except OSError as exc:
+        _fail(f"cannot write {kml_path}: {exc.strerror or exc}")
+    click.echo(f"{name}: wrote {kml_path}", err=True)
+
+
 @telemetry.command()
 @click.argument("capture", type=click.Path(dir_okay=False, allow_dash=True))
 @click.option("--format", "fmt", type=click.Choice(("csv", "jsonl")), default="csv",
@@ -213,82 +298,37 @@ def decode(capture, fmt, framing, lat_hemisphere, lon_hemisphere, mavlink_addres
     """
     dec = TelemetryDecoder(framing, lat_hemisphere, lon_hemisphere)
     name = "stdin" if capture == "-" else capture
-
     if kml_path is not None:
-        # Checked before the decoding prints anything: a KML that cannot be written is a
-        # usage error, not a failure after the whole CSV. (Nothing is created here.)
-        parent = Path(kml_path).parent
-        if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
-            _fail(f"cannot write {kml_path}: {parent} is not a writable directory")
-    try:
-        stream = sys.stdin.buffer if capture == "-" else open(capture, "rb")
-    except OSError as exc:
-        _fail(f"cannot read capture {name}: {exc.strerror or exc}")
+        _check_kml_target(kml_path)
+    stream = _open_capture(capture, name)
     with stream:   # closed on every exit, a failed MAVLink start included
         context = None    # the run directory the capture sits in, if any
         if capture != "-" and (mavlink_address is not None or kml_path is not None):
             from hil.groundstation.context import RunContext
             context = RunContext.from_run_dir(Path(capture).parent)
         records: list[Record] = []
-        gs = None
+        replay = None
         if mavlink_address is not None:
-            from hil.groundstation.clock import Pacer
-            from hil.groundstation.session import ReplayTime
             if tlog_path is None:
                 # In the current directory: a capture's own directory (a run's) is left as it was.
                 tlog_path = "stdin.tlog" if capture == "-" else Path(capture).with_suffix(".tlog").name
             gs, feed = _open_ground_station(mavlink_address, tlog_path, ir_voffset_v, context, mavlink_sysid)
-            replay_time, pacer = ReplayTime(), Pacer(speed, CLOCK, idle=gs.service)
-        try:
-            size = os.fstat(stream.fileno()).st_size if capture != "-" else None
-        except (OSError, ValueError):
-            size = None
-        progress = _Progress(name, size or None, dec)
-        replayed = [0]
+            replay = _Replay(gs, feed, speed)
+        progress = _Progress(name, _capture_size(stream, capture), dec)
 
         def on_item(item, flags):
             if kml_path is not None and item.kind == "record":
                 records.append(item)
-            if gs is not None:
-                t_s = replay_time.of(item)
-                pacer.wait_until(t_s)
-                feed.item(item, t_s, flags)
-                replayed[0] += item.kind == "record"
-                progress.tick(replayed[0])
-        try:
-            sink = _Sink(sys.stdout, fmt, on_item=on_item)
-            emit = sink.emit
-            while True:
-                try:
-                    chunk = stream.read(CHUNK_BYTES)
-                except OSError as exc:
-                    _fail(f"cannot read capture {name} at byte {dec.stream_offset}: {exc.strerror or exc}")
-                if not chunk:
-                    break
-                emit(dec.feed(chunk))
-                progress.tick(replayed[0] if gs is not None else None)
-            emit(dec.flush())
-        except BrokenPipeError:
-            # The reader of our output went away (`| head`): not an error of the capture.
-            sys.stderr.close()
-            os._exit(0)
-        except OSError as exc:
-            click.echo(f"error: cannot write the decoded records to stdout: {exc.strerror or exc}", err=True)
-            os._exit(EXIT_BAD_INPUT)   # stdout cannot take even the interpreter's last flush
-    if gs is not None:
-        gs.close(f"end of capture: {dec.counters.records} records")
+            if replay is not None:
+                progress.tick(replay.send(item, flags))
+        sink = _decode_to_stdout(stream, name, dec, fmt, on_item, progress, replay)
+    if replay is not None:
+        replay.gs.close(f"end of capture: {dec.counters.records} records")
         click.echo(f"{name}: MAVLink to {mavlink_address}; wrote {tlog_path}", err=True)
     if dec.stream_offset == 0:
         _fail(f"capture {name} is empty (0 bytes)")
     if kml_path is not None:
-        from hil.groundstation.kml import write_flight_kml
-        try:
-            write_flight_kml(kml_path, records, _capture_date(date_text, context, capture), context,
-                             Path(capture).parent if context else None,
-                             name=context.name if context and context.name else Path(name).name)
-        except OSError as exc:
-            _fail(f"cannot write {kml_path}: {exc.strerror or exc}")
-        click.echo(f"{name}: wrote {kml_path}", err=True)
+        _write_kml(kml_path, records, date_text, context, capture, name)
     click.echo(f"{name}: {_summary(dec, sink.flagged)}", err=True)
     if dec.counters.records == 0:
         click.echo(f"error: no telemetry records found in {name} (framing {framing}): is it a "
@@ -319,6 +359,47 @@ def _view_line(dec: TelemetryDecoder, item, flags) -> str:
     return (head + body)[:width].ljust(width)
 
 
+def _capture_files(out: Path, link):
+    """The raw capture and its CSV in ``out``, named by the UTC time now, opened:
+    (raw path, CSV path, raw file, CSV file); exit 2, the port closed, when they cannot be."""
+    stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+    raw_path, csv_path = out / f"uart0-{stamp}.bin", out / f"uart0-{stamp}.csv"
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        raw, csv_file = open(raw_path, "wb"), open(csv_path, "w", newline="")
+    except OSError as exc:
+        link.close()
+        _fail(f"--out {out}: cannot write the capture there: {exc.strerror or exc}")
+    return raw_path, csv_path, raw, csv_file
+
+
+def _read_port(link, port: str, count: int | None, dec: TelemetryDecoder, raw, sink: _Sink,
+               gs, t0: float) -> tuple[bool, bool]:
+    """Read the port until ``count`` records, Ctrl-C or a port error, each chunk written
+    raw and decoded as it comes; the decoder and the MAVLink bridge ``gs`` (if any, its
+    times from ``t0``) closed at the end. Returns (interrupted, port error)."""
+    interrupted, port_error = False, False
+    try:
+        while count is None or dec.counters.records < count:
+            chunk = link.read(max(1, link.in_waiting))
+            if gs is not None:
+                gs.service(CLOCK.monotonic() - t0)
+            if chunk:
+                raw.write(chunk)
+                raw.flush()
+                sink.emit(dec.feed(chunk))
+    except KeyboardInterrupt:
+        interrupted = True
+    except serial.SerialException as exc:
+        click.echo(f"\nerror: reading {port} at byte {dec.stream_offset}: {exc}", err=True)
+        port_error = True
+    finally:
+        sink.emit(dec.flush())
+        if gs is not None:
+            gs.close(f"telemetry listener stopped: {dec.counters.records} records")
+    return interrupted, port_error
+
+
 @telemetry.command()
 @click.option("--port", required=True, help="Serial port or pyserial URL (pty path, loop://, ...).")
 @click.option("--baud", type=int, default=9600, show_default=True, help="Baud rate (thesis 7.2: 9600).")
@@ -340,19 +421,10 @@ def listen(port, baud, out_dir, count, framing, lat_hemisphere, lon_hemisphere, 
         link = serial.serial_for_url(port, baudrate=baud, timeout=0.2)
     except (serial.SerialException, ValueError) as exc:
         _fail(f"cannot open port {port}: {exc}")
-    out = Path(out_dir)
-    stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
-    raw_path, csv_path = out / f"uart0-{stamp}.bin", out / f"uart0-{stamp}.csv"
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        raw, csv_file = open(raw_path, "wb"), open(csv_path, "w", newline="")
-    except OSError as exc:
-        link.close()
-        _fail(f"--out {out}: cannot write the capture there: {exc.strerror or exc}")
+    raw_path, csv_path, raw, csv_file = _capture_files(Path(out_dir), link)
     dec = TelemetryDecoder(framing, lat_hemisphere, lon_hemisphere)
     view = sys.stdout
-    interrupted, port_error = False, False
-    gs = None
+    gs, t0 = None, 0.0
     if mavlink_address is not None:
         tlog_path = tlog_path or str(raw_path.with_suffix(".tlog"))
         gs, feed = _open_ground_station(mavlink_address, tlog_path, ir_voffset_v, None, mavlink_sysid)
@@ -366,26 +438,7 @@ def listen(port, baud, out_dir, count, framing, lat_hemisphere, lon_hemisphere, 
             view.flush()
     with link, raw, csv_file:
         sink = _Sink(csv_file, "csv", on_item=show if view.isatty() or gs is not None else None)
-        emit = sink.emit
-
-        try:
-            while count is None or dec.counters.records < count:
-                chunk = link.read(max(1, link.in_waiting))
-                if gs is not None:
-                    gs.service(CLOCK.monotonic() - t0)
-                if chunk:
-                    raw.write(chunk)
-                    raw.flush()
-                    emit(dec.feed(chunk))
-        except KeyboardInterrupt:
-            interrupted = True
-        except serial.SerialException as exc:
-            click.echo(f"\nerror: reading {port} at byte {dec.stream_offset}: {exc}", err=True)
-            port_error = True
-        finally:
-            emit(dec.flush())
-            if gs is not None:
-                gs.close(f"telemetry listener stopped: {dec.counters.records} records")
+        interrupted, port_error = _read_port(link, port, count, dec, raw, sink, gs, t0)
     if view.isatty():
         view.write("\n")
     click.echo(f"{port}: {_summary(dec, sink.flagged)}; wrote {raw_path} and {csv_path}"
