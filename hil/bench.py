@@ -26,7 +26,8 @@ import time
 import numpy as np
 
 from hil.boards import BoardFailure, BoardHandle, Collected
-from hil.compose import envelope_limits, gps_source, loop_params, pilot_session, steps, waypoint_monitor
+from hil.compose import (envelope_limits, gps_source, loop_params, pilot_session, recorder_params, steps,
+                          waypoint_monitor)
 from hil.earth import LocalFrame
 from hil.envelope import EnvelopeMonitor
 from hil.link import LinkError
@@ -90,7 +91,7 @@ class Bench:
         has_io = board.io is not None
         rows = EpochRows(self.world, waypoint_monitor(cfg), pilot, has_io, p.dac_v, p.h_d_m)
         # The ground and the airframe model's validity envelope (hil/envelope.py).
-        self.recorder = EpochRecorder(cfg, writer, rows, StatesLog(self.world, frame, writer, p.dac_v),
+        self.recorder = EpochRecorder(recorder_params(cfg), writer, rows, StatesLog(self.world, frame, writer, p.dac_v),
                                       EnvelopeMonitor(envelope_limits(cfg)), clock)
         self.recorder.startup_seconds = startup_seconds
         # Without an io link the loop closes through the telemetry record's commands.

@@ -9,6 +9,7 @@ configuration keys to parameters.
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
@@ -156,6 +157,8 @@ class ModelBoardSetup:
         The listing's actuatePitch/actuateBank constants (V).
     framing : str
         The telemetry record's framing (``[firmware] framing``).
+    new_computer : callable
+        A fresh design computer, at each power-on (:func:`design_computer`).
     """
 
     origin_lat_deg: float
@@ -168,6 +171,7 @@ class ModelBoardSetup:
     dac_vmax_v: float
     dac_voffset_v: float
     framing: str
+    new_computer: Callable[[], Any]
 
 
 def known_thrust_n(cfg) -> float:
@@ -188,7 +192,8 @@ def model_board_setup(cfg) -> ModelBoardSetup:
     return ModelBoardSetup(
         origin_lat_deg=fw.origin_lat_deg, origin_lon_deg=fw.origin_lon_deg, roll_pair=roll, pitch_pair=pitch,
         pitot=pressure.enabled and pressure.sensor == "airspeed", truth=cfg.model.measurements == "truth",
-        thrust_n=known_thrust_n(cfg), dac_vmax_v=fw.vmax_v, dac_voffset_v=fw.voffset_v, framing=fw.framing)
+        thrust_n=known_thrust_n(cfg), dac_vmax_v=fw.vmax_v, dac_voffset_v=fw.voffset_v, framing=fw.framing,
+        new_computer=functools.partial(design_computer, cfg))
 
 
 def writes_logs(cfg) -> bool:
@@ -288,7 +293,7 @@ def board(cfg, run_dir, io_log, wait: bool = True):
     b = cfg.board
     if b.kind == "model":
         from hil.model.board import ModelBoard
-        return ModelBoard(cfg, model_board_setup(cfg), timeout_s=b.board_timeout_s, io_log=io_log)
+        return ModelBoard(model_board_setup(cfg), timeout_s=b.board_timeout_s, io_log=io_log)
     stderr_path = run_dir / "board-stderr.log"
     common = {"timeout_s": b.board_timeout_s, "io_log": io_log, "stderr_path": stderr_path}
     if b.kind == "emulated":
@@ -454,3 +459,52 @@ def run_identity(cfg, scenario_file: str | None = None) -> dict:
     return {"config": str(cfg.source or ""), "scenario_file": scenario_file, **head,
             "firmware_build": firmware_build_name(cfg, settings["board"]), **settings,
             "config_changes": config_changes(cfg)}
+
+
+def recorder_params(cfg):
+    """The :class:`~hil.loop.params.RecorderParams` of the run's epoch recorder."""
+    from hil.loop.params import RecorderParams
+    sc = cfg.scenario
+    return RecorderParams(decoder=telemetry_decoder(cfg), logs=bool(cfg.output.logs), scenario=sc.name,
+                          start_utc_iso=f"{sc.start_date}T{sc.start_utc}Z", h_d_m=cfg.firmware.h_d_m)
+
+
+def board_link(cfg) -> str:
+    """``[board] link``: ``pty`` or ``memory``."""
+    return cfg.board.link
+
+
+def kept_board(cfg) -> tuple[str | None, float]:
+    """What a sweep's spare board is matched by: (the build constants of an emulated board
+    on ptys, the only kind worth keeping between runs, or None; the board timeout, s)."""
+    b = cfg.board
+    keepable = b.kind == "emulated" and b.link != "memory"
+    return (firmware_build_json(cfg) if keepable else None), b.board_timeout_s
+
+
+def scored_waypoints_ne_m(cfg) -> list[tuple[float, float]]:
+    """The scored path of ``[scenario]``: (north_m, east_m) of each waypoint."""
+    assert cfg.scenario.waypoints is not None  # load_config fills it from [firmware]
+    return [tuple(w) for w in cfg.scenario.waypoints]
+
+
+def design_computer(cfg):
+    """The model board's :class:`~hil.model.computer.DesignComputer`: the design of
+    ``[model]`` on the ``[firmware]`` path (see docs/design.md)."""
+    from hil.model.aero import DesignAirframe
+    from hil.model.autopilot_fl import FlAutopilot, FlGains
+    from hil.model.autopilot_pi import PiAutopilot, PiGains
+    from hil.model.computer import DesignComputer
+    from hil.model.guidance import VectorFieldParams
+    fw, md = cfg.firmware, cfg.model
+    field = VectorFieldParams(tuple(tuple(map(float, w)) for w in fw.waypoints), tau_m=float(fw.tau_m),
+                              chi_inf_rad=math.radians(fw.chi_inf_deg), exponent=float(fw.vf_exponent),
+                              switch_threshold=fw.switch_threshold, rate_term=md.vf_rate_term)
+    bank_max, pitch_max = math.radians(md.max_bank_deg), math.radians(md.max_pitch_deg)
+    autopilot: PiAutopilot | FlAutopilot
+    if md.autopilot == "pi":
+        autopilot = PiAutopilot(PiGains(md.kp_roll, md.kp_pitch, md.ki_pitch, bank_max, pitch_max))
+    else:
+        autopilot = FlAutopilot(FlGains(md.a_chi, md.k1, md.k2, bank_max, pitch_max))
+    return DesignComputer(field, float(fw.h_d_m), autopilot, DesignAirframe(),
+                          observer_gains=(md.epsilon, md.epsilon_h), climb_filter_s=md.climb_filter_s)

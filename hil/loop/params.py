@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import datetime
 from dataclasses import dataclass
+from typing import Any
 
 
 @dataclass(frozen=True)
@@ -61,3 +62,27 @@ class RunOutputs:
     board_kind: str
     scenario_name: str
     out_dir: str
+
+
+@dataclass(frozen=True)
+class RecorderParams:
+    """What :class:`hil.loop.recorder.EpochRecorder` takes from the configuration.
+
+    Attributes
+    ----------
+    decoder : hil.telemetry.TelemetryDecoder
+        The run's one decoder of the downlink (:func:`hil.compose.telemetry_decoder`).
+    logs : bool
+        ``[output] logs``: interim summaries are written (nothing else reads them).
+    scenario : str
+        The scenario's name, for summary.json.
+    start_utc_iso : str
+        The flight's start, ``YYYY-MM-DDTHH:MM:SSZ``.
+    h_d_m : float
+        The firmware's desired altitude (m).
+    """
+    decoder: Any
+    logs: bool
+    scenario: str
+    start_utc_iso: str
+    h_d_m: float

@@ -16,8 +16,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hil import compose
 from hil.envelope import EnvelopeMonitor
+from hil.loop.params import RecorderParams
 from hil.loop.rows import StateRow
 from hil.report.summary import FlightResult, PatternStats
 from hil.report.writer import EpochRow
@@ -292,7 +292,8 @@ class EpochRecorder:
 
     Parameters
     ----------
-    cfg : hil.config.BenchConfig
+    params : hil.loop.params.RecorderParams
+        From :func:`hil.compose.recorder_params`.
     writer : hil.report.writer.RunWriter
     rows : EpochRows
     states : StatesLog
@@ -302,12 +303,13 @@ class EpochRecorder:
         For the interim summaries' rate.
     """
 
-    def __init__(self, cfg, writer, rows: EpochRows, states: StatesLog, envelope: EnvelopeMonitor, clock):
-        self.cfg, self.writer, self.rows, self.states, self.envelope = cfg, writer, rows, states, envelope
-        self.downlink = Downlink(compose.telemetry_decoder(cfg))
+    def __init__(self, params: RecorderParams, writer, rows: EpochRows, states: StatesLog, envelope: EnvelopeMonitor,
+                 clock):
+        self.params, self.writer, self.rows, self.states, self.envelope = params, writer, rows, states, envelope
+        self.downlink = Downlink(params.decoder)
         self.findings = Findings()
         self.stats = PatternStats(len(rows.monitor.waypoints_ne_m) - 1)
-        self.interim = Interim(clock, writer, enabled=cfg.output.logs)
+        self.interim = Interim(clock, writer, enabled=params.logs)
         #: The epoch being recorded, None before the first.
         self.epoch: EpochState | None = None
         self.epochs_done = 0
@@ -362,12 +364,11 @@ class EpochRecorder:
     def result(self, complete: bool, **loop) -> FlightResult:
         """The flight so far; ``loop``: the FlightResult fields the loop knows (board,
         clock, error, faults, waypoints, ...)."""
-        cfg, dl, env = self.cfg, self.downlink, self.envelope
+        p, dl, env = self.params, self.downlink, self.envelope
         dec = dl.decoder.counters
-        sc = cfg.scenario
         return FlightResult(
-            scenario=sc.name, complete=complete, epochs=self.epochs_done,
-            start_utc_iso=f"{sc.start_date}T{sc.start_utc}Z", h_d_m=cfg.firmware.h_d_m,
+            scenario=p.scenario, complete=complete, epochs=self.epochs_done,
+            start_utc_iso=p.start_utc_iso, h_d_m=p.h_d_m,
             waypoint_switches=list(self.rows.monitor.switches), stats=self.stats,
             telemetry_records=dl.records, telemetry_errors=dec.rejected_spans,
             telemetry_resyncs=dec.resyncs, calibration_packets=list(dl.calibrations),

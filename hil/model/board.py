@@ -27,7 +27,6 @@ from hil.earth import LocalFrame
 from hil.link import MemoryLink
 from hil.link import io_protocol as iop
 from hil.model.actuation import P5_IDLE, command_events
-from hil.model.computer import design_computer
 from hil.model.downlink import encode_record
 from hil.model.measurements import (GgaFix, Measurements, NmeaReader, VtgFix, airspeed_from_pitot, attitude_from_ir,
                                     truth_measurements)
@@ -106,15 +105,13 @@ class ModelFirmware:
 
     Parameters
     ----------
-    cfg : hil.config.BenchConfig
     setup : hil.compose.ModelBoardSetup
         What the design takes from the configuration (``hil.compose.model_board_setup``).
     uart0, io : MemoryLink
         The board ends of the two links.
     """
 
-    def __init__(self, cfg, setup: "ModelBoardSetup", uart0: MemoryLink, io: MemoryLink):
-        self.cfg = cfg
+    def __init__(self, setup: "ModelBoardSetup", uart0: MemoryLink, io: MemoryLink):
         self.links = _Links(uart0, io)
         self.setup = setup
         self.frame = LocalFrame(setup.origin_lat_deg, setup.origin_lon_deg, 0.0)
@@ -126,7 +123,7 @@ class ModelFirmware:
     # -- power and clock -------------------------------------------------------------------
     def power_on(self) -> None:
         """Start (or restart after ``R``) from the design's initial state."""
-        self.computer = design_computer(self.cfg)
+        self.computer = self.setup.new_computer()
         self.aclk_ticks = 0
         self.volts = (0.0, self.setup.roll_pair.voffset_v, self.setup.pitch_pair.voffset_v, 0.0)
         self.state = _FixState()
@@ -243,18 +240,18 @@ class ModelBoard(BoardHandle):
 
     Parameters
     ----------
-    cfg : hil.config.BenchConfig
     setup : hil.compose.ModelBoardSetup
+        From :func:`hil.compose.model_board_setup`.
     timeout_s, io_log : as :class:`hil.boards.BoardHandle`
     """
 
     lockstep = True
 
-    def __init__(self, cfg, setup: "ModelBoardSetup", timeout_s: float = 10.0, io_log=None):
+    def __init__(self, setup: "ModelBoardSetup", timeout_s: float = 10.0, io_log=None):
         uart0_host, uart0_board = MemoryLink.pair("uart0")
         io_host, io_board = MemoryLink.pair("io")
         super().__init__(uart0_host, io_host, timeout_s, io_log)
-        self.firmware = ModelFirmware(cfg, setup, uart0_board, io_board)
+        self.firmware = ModelFirmware(setup, uart0_board, io_board)
         self.firmware.hello()
         self.wait_hello()
 

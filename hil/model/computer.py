@@ -3,17 +3,16 @@
 :class:`DesignComputer` is what the model board runs where the firmware runs
 ``controller()``: it takes a :class:`~hil.model.measurements.Measurements` and returns
 the pitch and bank commands. It is built from a configuration by
-:func:`design_computer`; the experiments of :mod:`hil.model.experiments` use the
+:func:`hil.compose.design_computer`; the experiments of :mod:`hil.model.experiments` use the
 autopilots and estimators directly.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from hil.model.aero import DesignAirframe
-from hil.model.autopilot_fl import FlAutopilot, FlGains, FlInputs
-from hil.model.autopilot_pi import PiAutopilot, PiGains
+from hil.model.autopilot_fl import FlAutopilot, FlInputs
+from hil.model.autopilot_pi import PiAutopilot
 from hil.model.estimation import ClimbRateFilter, HighGainObserver, ObserverInputs, aoa_from_climb_rate
 from hil.model.guidance import GuidanceOutput, VectorField, VectorFieldParams
 from hil.model.measurements import Measurements
@@ -95,19 +94,3 @@ class DesignComputer:
                           m.course_rad, guide.course_field_rad, m.alt_msl_m, self.alt_cmd_m, guide.rate_term_rad)
         out = autopilot.command(inputs)
         return DesignCommand(out.pitch_rad, out.bank_rad, guide, gamma, alpha, out.pitch_exact, out.bank_exact)
-
-
-def design_computer(cfg) -> DesignComputer:
-    """The design of ``[model]`` on the ``[firmware]`` path (see docs/design.md)."""
-    fw, md = cfg.firmware, cfg.model
-    field = VectorFieldParams(tuple(tuple(map(float, w)) for w in fw.waypoints), tau_m=float(fw.tau_m),
-                              chi_inf_rad=math.radians(fw.chi_inf_deg), exponent=float(fw.vf_exponent),
-                              switch_threshold=fw.switch_threshold, rate_term=md.vf_rate_term)
-    bank_max, pitch_max = math.radians(md.max_bank_deg), math.radians(md.max_pitch_deg)
-    autopilot: PiAutopilot | FlAutopilot
-    if md.autopilot == "pi":
-        autopilot = PiAutopilot(PiGains(md.kp_roll, md.kp_pitch, md.ki_pitch, bank_max, pitch_max))
-    else:
-        autopilot = FlAutopilot(FlGains(md.a_chi, md.k1, md.k2, bank_max, pitch_max))
-    return DesignComputer(field, float(fw.h_d_m), autopilot, DesignAirframe(),
-                          observer_gains=(md.epsilon, md.epsilon_h), climb_filter_s=md.climb_filter_s)

@@ -249,9 +249,9 @@ def plot_sweep(out: Path, spec, rows, map_figure: str = "cross_track_rms_m",
                axes: tuple[str, str] | None = None) -> list[Path]:
     """Draw pass_map.png (on ``axes``, two swept keys, when given), histograms.png and
     tracks.png into ``out``."""
+    from hil.compose import scored_waypoints_ne_m
     from hil.config import load_config
-    cfg = load_config(spec.base, spec.fixed)
-    assert cfg.scenario.waypoints is not None  # load_config fills it from [firmware]
+    path = scored_waypoints_ne_m(load_config(spec.base, spec.fixed))
     return [_save(pass_map(spec, rows, map_figure, axes), out / "pass_map.png"),
             _save(histograms(rows), out / "histograms.png"),
-            _save(tracks(out, [tuple(w) for w in cfg.scenario.waypoints]), out / "tracks.png")]
+            _save(tracks(out, path), out / "tracks.png")]

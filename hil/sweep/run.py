@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
+from hil.compose import board_link
 from hil.outlock import DirLock, DirLocked
 from hil.sweep import results as res
 from hil.sweep.coverage import merge_coverage
@@ -106,7 +107,7 @@ def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: s
                            on_record=None if on_record is None else (lambda rec: on_record(rec, len(rows), len(runs))))
         rows.sort(key=lambda r: int(r["index"]))
         summary = res.sweep_summary(spec, runs, rows, crit, executor.name, clock.monotonic() - t0, interrupted)
-        _add_context(summary, out, base_cfg.board.link, found if resume else None)
+        _add_context(summary, out, board_link(base_cfg), found if resume else None)
         res.write_json(out / "sweep.json", summary)
         if plots and rows:
             from hil.sweep.plots import plot_sweep

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from hil.boards import BoardFailure, EmulatedBoard
 from hil.link import LinkError
-from hil.compose import firmware_build_json
+from hil.compose import kept_board
 
 
 class SpareBoards:
@@ -37,9 +37,9 @@ class SpareBoards:
 
     def __call__(self, cfg, run_dir: Path, io_log):
         from hil.runner import start_board
-        if cfg.board.kind != "emulated" or cfg.board.link == "memory":   # nothing to keep in-process
+        build, timeout_s = kept_board(cfg)
+        if build is None:                       # not an emulated board on ptys: nothing to keep
             return start_board(cfg, run_dir, io_log)
-        build = firmware_build_json(cfg)
         board, self._spare = self._spare, None
         if board is not None and (board.build_json != build or board.exit_status() is not None):
             self._discard(board)
@@ -55,7 +55,7 @@ class SpareBoards:
                 self._discard(board)
                 board = start_board(cfg, run_dir, io_log)
             else:
-                board.stderr_path, board.io_log, board.timeout_s = stderr, io_log, cfg.board.board_timeout_s
+                board.stderr_path, board.io_log, board.timeout_s = stderr, io_log, timeout_s
                 board.become_ready()
         return board
 

@@ -13,7 +13,7 @@ from hil.model.board import ModelBoard
 
 def model_board(log):
     cfg = loads_config("", "<test>", ["board.kind=model", "output.plots=false"])
-    return ModelBoard(cfg, model_board_setup(cfg), io_log=lambda d, lines: log.append((d, lines)))
+    return ModelBoard(model_board_setup(cfg), io_log=lambda d, lines: log.append((d, lines)))
 
 
 def test_two_barriers_with_one_count_are_answered_in_turn():

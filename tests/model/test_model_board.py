@@ -21,7 +21,7 @@ from conftest import bench_config
 
 
 def _model_board(cfg) -> ModelBoard:
-    return ModelBoard(cfg, model_board_setup(cfg))
+    return ModelBoard(model_board_setup(cfg))
 
 
 def test_pi_model_switches_within_1_s_of_the_emulated_firmware(firmware_run, model_run):
