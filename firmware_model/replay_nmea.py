@@ -99,16 +99,8 @@ def replay_nmea(data: bytes, out: TextIO, err: TextIO, *, source: str = "LOG",
     bursts, skipped = read_bursts(data, source)
     if skipped:
         err.write(f"{source}: {skipped} lines that are not NMEA sentences skipped\n")
-    fix = first_fix(data) if origin == "first-fix" and board is None else None
-    if fix is not None:
-        lat, lon = fix
-        if lat < 0 or lon > 0:
-            err.write(f"{source}: first fix ({lat:.5f}, {lon:.5f}) is not in the NW quarter: the firmware drops "
-                      f"the hemisphere letters and reads it as ({abs(lat):.5f}, {-abs(lon):.5f})\n")
-        # FirmwareBuild keeps the listing's convention: longitude west positive.
-        build = dataclasses.replace(build, origin_lat_deg=abs(lat), origin_lon_deg=abs(lon))
     if board is None:
-        board = Board(build=build)
+        board = Board(build=_at_first_fix(data, source, build, err) if origin == "first-fix" else build)
     board.power_on()
     board.set_analog_inputs(*LEVEL_INPUTS_V)
     counts = {"TX0": 0, "SPI": 0, "FINDING": 0}
@@ -147,3 +139,17 @@ def replay_nmea(data: bytes, out: TextIO, err: TextIO, *, source: str = "LOG",
     out.write(f"# summary: {len(bursts)} bursts, {counts['TX0']} bytes on TXBUF0, {counts['SPI']} SPI bytes, "
               f"{counts['FINDING']} findings, hung={int(board.hung)}\n")
     return board
+
+
+def _at_first_fix(data: bytes, source: str, build: FirmwareBuild, err: TextIO) -> FirmwareBuild:
+    """``build`` with its origin at the log's first fix as the firmware reads it (said on
+    ``err`` when the hemisphere letters it drops matter); unchanged without a fix."""
+    fix = first_fix(data)
+    if fix is None:
+        return build
+    lat, lon = fix
+    if lat < 0 or lon > 0:
+        err.write(f"{source}: first fix ({lat:.5f}, {lon:.5f}) is not in the NW quarter: the firmware drops "
+                  f"the hemisphere letters and reads it as ({abs(lat):.5f}, {-abs(lon):.5f})\n")
+    # FirmwareBuild keeps the listing's convention: longitude west positive.
+    return dataclasses.replace(build, origin_lat_deg=abs(lat), origin_lon_deg=abs(lon))

@@ -164,104 +164,149 @@ def format_field(code: str, value: Any) -> str:
 def _formatter(code: str) -> Callable[[Any], str]:
     """The renderer of one value code (not ``=X``) for values that are not None.
 
-    The code is parsed once here, not at every field of every sentence.
+    The code is parsed once here, not at every field of every sentence: a fixed code by
+    :data:`_FIXED_CODES`, a pattern by :data:`_PATTERN_CODES`, first match.
     """
-    if code in ("N/S", "E/W"):
-        positive, negative = code[0], code[2]
-
-        def hemisphere(value):
-            return negative if _number(value, code) < 0 else positive
-        return hemisphere
-    if code == "a":
-        def letter(value):
-            if not (isinstance(value, str) and len(value) == 1 and "A" <= value <= "Z"):
-                raise NmeaError(f"field format 'a': expected one upper-case letter, got {value!r}")
-            return value
-        return letter
-    if code == "ddmmyy":
-        def date(value):
-            if not isinstance(value, datetime.date):
-                raise NmeaError(f"field format 'ddmmyy': expected a datetime.date, got {value!r}")
-            return f"{value.day:02d}{value.month:02d}{value.year % 100:02d}"
-        return date
-    if m := _FREE_RE.fullmatch(code):
-        decimals = len(m.group(1))
-        negative_zero = "-" + f"{0.0:.{decimals}f}"
-
-        def free_decimal(value):
-            text = f"{_number(value, code):.{decimals}f}"
-            return text[1:] if text == negative_zero else text
-        return free_decimal
-    if code == "x":
-        def free_integer(value):
-            if isinstance(value, bool) or not isinstance(value, int) and not hasattr(value, "__index__"):
-                raise NmeaError(f"field format 'x': expected an integer, got {value!r}")
-            return str(int(value))
-        return free_integer
-    if code == "c--c":
-        def text(value):
-            if not isinstance(value, str) or not value.isascii() or not value.isprintable() \
-                    or _TEXT_FORBIDDEN.intersection(value):
-                raise NmeaError(f"field format 'c--c': expected printable ASCII without $ * , ! \\, got {value!r}")
-            return value
-        return text
-    if m := _TIME_RE.fullmatch(code):
-        decimals = len(m.group(1) or "")
-        scale = 10 ** decimals
-
-        def time_of_day(value):
-            if isinstance(value, tuple):
-                return _clock_time(value, code, decimals)
-            seconds = _number(value, code)
-            if seconds < 0:
-                raise NmeaError(f"field format {code!r}: seconds of day must be >= 0, got {value!r}")
-            units = round(seconds * scale) % (86400 * scale)
-            hours, units = divmod(units, 3600 * scale)
-            minutes, units = divmod(units, 60 * scale)
-            text = f"{hours:02d}{minutes:02d}{units // scale:02d}"
-            return text + (f".{units % scale:0{decimals}d}" if decimals else "")
-        return time_of_day
-    if m := _DM_RE.fullmatch(code):
-        deg_digits, decimals = len(m.group(1)), len(m.group(2))
-        limit = 90 if deg_digits == 2 else 180
-        scale = 10 ** decimals
-
-        def degrees_minutes(value):
-            x = _number(value, code)
-            if abs(x) > limit:
-                raise NmeaError(f"field format {code!r}: |{x}| exceeds {limit} degrees")
-            deg, minute_units = dm_units(x, decimals)
-            return f"{deg:0{deg_digits}d}{minute_units // scale:02d}.{minute_units % scale:0{decimals}d}"
-        return degrees_minutes
-    if _INT_RE.fullmatch(code):
-        digits = len(code)
-
-        def integer(value):
-            if isinstance(value, bool) or not isinstance(value, int) and not hasattr(value, "__index__"):
-                raise NmeaError(f"field format {code!r}: expected an integer, got {value!r}")
-            n = int(value)
-            text = f"{n:0{digits}d}"
-            if n < 0 or len(text) > digits:
-                raise NmeaError(f"field format {code!r}: {n} does not fit {digits} unsigned digits")
-            return text
-        return integer
-    if m := _FIXED_RE.fullmatch(code):
-        int_digits, decimals = len(m.group(1)), len(m.group(2))
-        width = int_digits + 1 + decimals
-        zero = f"{0.0:0{width}.{decimals}f}"
-
-        def fixed(value):
-            x = _number(value, code)
-            text = f"{x:0{width}.{decimals}f}"
-            if text.startswith("-"):
-                if float(text) != 0.0:
-                    raise NmeaError(f"field format {code!r}: negative value {x}")
-                text = zero
-            if len(text) > width:
-                raise NmeaError(f"field format {code!r}: {x} does not fit {int_digits} integer digits")
-            return text
-        return fixed
+    if code in _FIXED_CODES:
+        return _FIXED_CODES[code](code, None)
+    for pattern, make in _PATTERN_CODES:
+        if m := pattern.fullmatch(code):
+            return make(code, m)
     raise NmeaError(f"unknown field format code {code!r}")
+
+
+def _hemisphere(code: str, _m) -> Callable[[Any], str]:
+    """``N/S``, ``E/W``: the letter of the value's sign."""
+    positive, negative = code[0], code[2]
+
+    def hemisphere(value):
+        return negative if _number(value, code) < 0 else positive
+    return hemisphere
+
+
+def _letter(code: str, _m) -> Callable[[Any], str]:
+    """``a``: one upper-case letter."""
+    def letter(value):
+        if not (isinstance(value, str) and len(value) == 1 and "A" <= value <= "Z"):
+            raise NmeaError(f"field format 'a': expected one upper-case letter, got {value!r}")
+        return value
+    return letter
+
+
+def _date(code: str, _m) -> Callable[[Any], str]:
+    """``ddmmyy``: a :class:`datetime.date`."""
+    def date(value):
+        if not isinstance(value, datetime.date):
+            raise NmeaError(f"field format 'ddmmyy': expected a datetime.date, got {value!r}")
+        return f"{value.day:02d}{value.month:02d}{value.year % 100:02d}"
+    return date
+
+
+def _free_integer(code: str, _m) -> Callable[[Any], str]:
+    """``x``: an integer of any length."""
+    def free_integer(value):
+        if isinstance(value, bool) or not isinstance(value, int) and not hasattr(value, "__index__"):
+            raise NmeaError(f"field format 'x': expected an integer, got {value!r}")
+        return str(int(value))
+    return free_integer
+
+
+def _text(code: str, _m) -> Callable[[Any], str]:
+    """``c--c``: printable ASCII without the NMEA delimiters."""
+    def text(value):
+        if not isinstance(value, str) or not value.isascii() or not value.isprintable() \
+                or _TEXT_FORBIDDEN.intersection(value):
+            raise NmeaError(f"field format 'c--c': expected printable ASCII without $ * , ! \\, got {value!r}")
+        return value
+    return text
+
+
+def _free_decimal(code: str, m) -> Callable[[Any], str]:
+    """``x.x``-style: a number with a fixed count of decimals, no leading zeros."""
+    decimals = len(m.group(1))
+    negative_zero = "-" + f"{0.0:.{decimals}f}"
+
+    def free_decimal(value):
+        text = f"{_number(value, code):.{decimals}f}"
+        return text[1:] if text == negative_zero else text
+    return free_decimal
+
+
+def _time_of_day(code: str, m) -> Callable[[Any], str]:
+    """``hhmmss[.ss]``: seconds of the day, or an ``(h, m, s)`` clock time."""
+    decimals = len(m.group(1) or "")
+    scale = 10 ** decimals
+
+    def time_of_day(value):
+        if isinstance(value, tuple):
+            return _clock_time(value, code, decimals)
+        seconds = _number(value, code)
+        if seconds < 0:
+            raise NmeaError(f"field format {code!r}: seconds of day must be >= 0, got {value!r}")
+        units = round(seconds * scale) % (86400 * scale)
+        hours, units = divmod(units, 3600 * scale)
+        minutes, units = divmod(units, 60 * scale)
+        text = f"{hours:02d}{minutes:02d}{units // scale:02d}"
+        return text + (f".{units % scale:0{decimals}d}" if decimals else "")
+    return time_of_day
+
+
+def _degrees_minutes(code: str, m) -> Callable[[Any], str]:
+    """``ddmm.mmmm`` / ``dddmm.mmmm``: degrees as degrees and decimal minutes."""
+    deg_digits, decimals = len(m.group(1)), len(m.group(2))
+    limit = 90 if deg_digits == 2 else 180
+    scale = 10 ** decimals
+
+    def degrees_minutes(value):
+        x = _number(value, code)
+        if abs(x) > limit:
+            raise NmeaError(f"field format {code!r}: |{x}| exceeds {limit} degrees")
+        deg, minute_units = dm_units(x, decimals)
+        return f"{deg:0{deg_digits}d}{minute_units // scale:02d}.{minute_units % scale:0{decimals}d}"
+    return degrees_minutes
+
+
+def _integer(code: str, _m) -> Callable[[Any], str]:
+    """``xx``-style: an unsigned integer in exactly that many digits."""
+    digits = len(code)
+
+    def integer(value):
+        if isinstance(value, bool) or not isinstance(value, int) and not hasattr(value, "__index__"):
+            raise NmeaError(f"field format {code!r}: expected an integer, got {value!r}")
+        n = int(value)
+        text = f"{n:0{digits}d}"
+        if n < 0 or len(text) > digits:
+            raise NmeaError(f"field format {code!r}: {n} does not fit {digits} unsigned digits")
+        return text
+    return integer
+
+
+def _fixed(code: str, m) -> Callable[[Any], str]:
+    """``xxx.x``-style: a non-negative number, zero-padded to that width."""
+    int_digits, decimals = len(m.group(1)), len(m.group(2))
+    width = int_digits + 1 + decimals
+    zero = f"{0.0:0{width}.{decimals}f}"
+
+    def fixed(value):
+        x = _number(value, code)
+        text = f"{x:0{width}.{decimals}f}"
+        if text.startswith("-"):
+            if float(text) != 0.0:
+                raise NmeaError(f"field format {code!r}: negative value {x}")
+            text = zero
+        if len(text) > width:
+            raise NmeaError(f"field format {code!r}: {x} does not fit {int_digits} integer digits")
+        return text
+    return fixed
+
+
+#: Value codes spelled out, and their renderers' makers.
+_FIXED_CODES: dict[str, Callable[[str, Any], Callable[[Any], str]]] = {
+    "N/S": _hemisphere, "E/W": _hemisphere, "a": _letter, "ddmmyy": _date, "x": _free_integer, "c--c": _text}
+#: Value codes by pattern, tried in this order (the order the codes were always tried in).
+_PATTERN_CODES: list[tuple[Any, Callable[[str, Any], Callable[[Any], str]]]] = [
+    (_FREE_RE, _free_decimal), (_TIME_RE, _time_of_day), (_DM_RE, _degrees_minutes), (_INT_RE, _integer),
+    (_FIXED_RE, _fixed)]
 
 
 def _clock_time(value: tuple, code: str, decimals: int) -> str:

@@ -1,8 +1,8 @@
-"""The loop's modules and the sweep package keep the shape docs/architecture.md promises
-(issue 25's constraints): no function over 60 lines, no class with more than 15
-attributes, no module over 600 lines, and no import cycle (function-level imports
-included) through any of them. Read from the source with :mod:`ast`; the limits are the
-issue's."""
+"""The project keeps the shape docs/architecture.md promises: no function over 60 lines,
+no class with more than 15 attributes (records aside: they declare data), no module over
+600 lines, and no import cycle (function-level imports included). The loop's modules and
+the sweep package are checked one by one, every package of the project as a whole, with
+each exception named below with its reason. Read from the source with :mod:`ast`."""
 import ast
 from pathlib import Path
 
@@ -138,3 +138,58 @@ def test_no_class_with_more_than_15_attributes(rel):
     big = [(c.name, len(attributes(c))) for c in ast.walk(tree(rel))
            if isinstance(c, ast.ClassDef) and len(attributes(c)) > 15 and c.name not in EXEMPT]
     assert big == []
+
+
+# -- the whole project ----------------------------------------------------------------
+#: Every package of the project, held to the same limits but for the places below.
+PROJECT = HIL.parent
+PACKAGES = ("hil", "nmea", "firmware_model")
+#: Functions over 60 lines, and why they are better whole.
+LONG_FUNCTIONS = {
+    ("hil/dynamics/eom.py", "derivative_tuple"):
+        "eqs. 3.1-3.19 in the thesis's order, read side by side with its twin in kernel.c, "
+        "which tests/dynamics hold to it bit for bit",
+    ("firmware_model/listing.py", "parseGPS"):
+        "the listing's parseGPS statement by statement (docs/fidelity.md: same names, same order)",
+}
+#: Modules over 600 lines, and why.
+LONG_MODULES = {
+    "firmware_model/listing.py": "the listing's firmware mirrored in one file, in the listing's order",
+}
+#: Classes with more than 15 attributes that are not records, and why.
+BIG_CLASSES = {
+    ("firmware_model/listing.py", "Firmware"): "the listing's globals, one attribute each, by their listing names",
+}
+
+
+def project_files() -> list[str]:
+    return sorted(str(p.relative_to(PROJECT)) for pkg in PACKAGES for p in (PROJECT / pkg).rglob("*.py"))
+
+
+def is_record(cls: ast.ClassDef) -> bool:
+    """A dataclass, NamedTuple or msgspec Struct: it declares data (one field per key,
+    column or value), which the attribute count does not measure."""
+    names = {ast.unparse(d).split("(")[0] for d in cls.decorator_list} | {ast.unparse(b) for b in cls.bases}
+    return bool(names & {"dataclass", "dataclasses.dataclass", "NamedTuple", "typing.NamedTuple", "msgspec.Struct"})
+
+
+def test_is_record_tells_records_from_classes():
+    src = ("@dataclass(frozen=True)\nclass A:\n    x: int\nclass B(NamedTuple):\n    x: int\n"
+           "class C(msgspec.Struct):\n    x: int\nclass D:\n    x = 1\n")
+    assert [is_record(c) for c in ast.parse(src).body] == [True, True, True, False]
+
+
+def test_no_import_cycle_anywhere_in_the_project():
+    assert cycles(import_graph()) == []
+
+
+@pytest.mark.parametrize("rel", project_files())
+def test_the_project_keeps_the_size_limits(rel):
+    text = (PROJECT / rel).read_text()
+    module = ast.parse(text, rel)
+    long = [f.name for f in ast.walk(module) if isinstance(f, (ast.FunctionDef, ast.AsyncFunctionDef))
+            and f.end_lineno - f.lineno + 1 > 60 and (rel, f.name) not in LONG_FUNCTIONS]
+    big = [c.name for c in ast.walk(module) if isinstance(c, ast.ClassDef) and len(attributes(c)) > 15
+           and not is_record(c) and (rel, c.name) not in BIG_CLASSES]
+    too_long = len(text.splitlines()) > 600 and rel not in LONG_MODULES
+    assert (long, big, too_long) == ([], [], False)

@@ -91,36 +91,45 @@ class TimerA:
         phase = self._prescale_ticks
         clocks = (phase + aclk_ticks) // div
         self._prescale_ticks = (phase + aclk_ticks) % div
+        if mode == 1 and self.TAR <= self.TACCR0:
+            return self._advance_up(clocks, div, phase)
+        return self._advance_searching(clocks, div, phase, mode)
+
+    def _advance_up(self, clocks: int, div: int, phase: int) -> list[int]:
+        """``advance`` in up mode from inside 0..TACCR0: EQU0 and EQU1 recur every
+        TACCR0 + 1 clocks, so step from event to event without searching for the next one."""
+        rises: list[int] = []
+        tar, top = self.TAR, self.TACCR0
+        period = top + 1
+        t1 = self.TACCR1
+        n0 = top - tar if top > tar else period
+        n1 = _NEVER if t1 > top else (t1 - tar if t1 > tar else period - tar + t1)
+        if n0 > clocks and n1 > clocks:
+            self.TAR = (tar + clocks) % period      # no event in this span
+            return rises
+        out = self.out1
+        mode = (self.TACCTL1 >> 5) & 7    # the ISRs run after this returns: fixed here
+        while True:
+            at = n1 if n1 < n0 else n0
+            if at > clocks:
+                break
+            before = out
+            out = _OUT1_AFTER[mode][out][(at == n1) + 2 * (at == n0)]
+            if out and not before:
+                rises.append(at * div - phase)
+            if at == n1:
+                n1 += period
+            if at == n0:
+                n0 += period
+        self.out1 = out
+        self.TAR = (tar + clocks) % period
+        return rises
+
+    def _advance_searching(self, clocks: int, div: int, phase: int, mode: int) -> list[int]:
+        """``advance`` elsewhere (continuous mode, or TAR above TACCR0 in up mode): to the
+        nearer of the two compare events, one after the other."""
         rises: list[int] = []
         tar = self.TAR
-        top = self.TACCR0
-        if mode == 1 and tar <= top:
-            # Up mode from inside 0..TACCR0: EQU0 and EQU1 recur every TACCR0 + 1 clocks,
-            # so step from event to event without searching for the next one.
-            period = top + 1
-            t1 = self.TACCR1
-            n0 = top - tar if top > tar else period
-            n1 = _NEVER if t1 > top else (t1 - tar if t1 > tar else period - tar + t1)
-            if n0 > clocks and n1 > clocks:
-                self.TAR = (tar + clocks) % period      # no event in this span
-                return rises
-            out = self.out1
-            mode = (self.TACCTL1 >> 5) & 7    # the ISRs run after this returns: fixed here
-            while True:
-                at = n1 if n1 < n0 else n0
-                if at > clocks:
-                    break
-                before = out
-                out = _OUT1_AFTER[mode][out][(at == n1) + 2 * (at == n0)]
-                if out and not before:
-                    rises.append(at * div - phase)
-                if at == n1:
-                    n1 += period
-                if at == n0:
-                    n0 += period
-            self.out1 = out
-            self.TAR = (tar + clocks) % period
-            return rises
         done = 0
         while done < clocks:
             d1 = self._distance(tar, self.TACCR1, mode)
