@@ -41,7 +41,7 @@ def warm_up() -> None:
 
 
 def _kernel_loads_fast() -> bool:
-    """Whether the compiled kernel is native code (at most 70 ms to load), not numba (0.5 s)."""
+    """Whether the compiled kernel is the built C library (about 1 ms to open), not numba (0.5 s or more)."""
     from hil.dynamics import native
     return native.entry_path() is not None
 
