@@ -21,9 +21,18 @@ TIMEOUT_S = 60.0
 
 
 def find_chromium() -> str | None:
-    """``$HIL_CHROMIUM``, else a Chromium on PATH (Debian's ``chromium``, others' names)."""
-    return os.environ.get("HIL_CHROMIUM") or next(
+    """``$HIL_CHROMIUM``, else a Chromium on PATH (Debian's ``chromium``, others' names);
+    None when there is none, or when the one found cannot even say its version (an
+    install cut short: its test is then skipped with that reason, not failed)."""
+    found = os.environ.get("HIL_CHROMIUM") or next(
         (p for p in map(shutil.which, ("chromium", "chromium-browser", "google-chrome")) if p), None)
+    if found is None:
+        return None
+    try:
+        ok = subprocess.run([found, "--version"], capture_output=True, timeout=30).returncode == 0
+    except (OSError, subprocess.TimeoutExpired):
+        ok = False
+    return found if ok else None
 
 
 class ChromiumError(AssertionError):

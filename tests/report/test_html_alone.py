@@ -18,7 +18,7 @@ from hil.runner import run_bench
 
 REPO = Path(__file__).resolve().parents[2]
 CHROMIUM = find_chromium()
-pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="no Chromium installed ($HIL_CHROMIUM)")
+pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="no working Chromium installed ($HIL_CHROMIUM)")
 
 
 class Links(HTMLParser):
