@@ -294,7 +294,7 @@ start_s = 1
 
 def test_doc_reference_is_current_and_complete():
     doc = (ROOT / "docs" / "configuration.md").read_text()
-    assert config._doc_with_reference(doc) == doc, "run: python -m hil.config --write-doc docs/configuration.md"
+    assert config.doc_with_reference(doc) == doc, "run: python -m hil.config --write-doc docs/configuration.md"
     for section, name in all_keys():
         heading = f"### [{section}]" if "." not in section else f"#### [[{section}]]"
         part = doc.split(heading, 1)[1]
@@ -318,3 +318,10 @@ def test_check_value_rejects_infinite_bounds():
     with pytest.raises(ConfigError, match=r"\[wind\] north_mps: expected a number in \[-25, 25\], got inf"):
         loads_config("[wind]\nnorth_mps = inf")
     assert math.isfinite(default_config().scenario.duration_s)
+
+
+def test_write_doc_to_a_missing_file_is_one_line_not_a_traceback(tmp_path, capsys):
+    from hil.config.cli import main
+    assert main(["--write-doc", str(tmp_path / "nowhere" / "configuration.md")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "configuration.md" in err and "No such file" in err

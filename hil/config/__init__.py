@@ -19,7 +19,7 @@ Components get their parameters from :mod:`hil.compose`.
 """
 
 from hil.config.checks import config_warnings, firmware_differs_from_listing
-from hil.config.docs import DOC_BEGIN, DOC_END, _doc_with_reference, _md, reference_markdown
+from hil.config.docs import DOC_BEGIN, DOC_END, doc_with_reference, _md, reference_markdown
 from hil.config.keys import Key, keys_of, phrase, range_text
 from hil.config.layers import ConfigError, Layer, Provenance, read_layer, set_layer, value_layer
 from hil.config.loading import build_config, default_config, load_config, loads_config
@@ -46,7 +46,7 @@ __all__ = [
     "IrVmax", "Key", "Layer", "ModelConfig", "OutputConfig", "PilotConfig", "PilotOverride", "PilotStick",
     "PilotSwitchGlitch", "Points", "PressureConfig", "Provenance", "Receiver", "ScenarioConfig", "UartCut",
     "UartGarbage", "WindConfig", "WindGust", "WindStep",
-    "_doc_with_reference", "_md", "build_config", "c_float", "c_int", "config_warnings", "default_config",
+    "doc_with_reference", "_md", "build_config", "c_float", "c_int", "config_warnings", "default_config",
     "firmware_differs_from_listing", "key", "keys_of", "load_config", "loads_config", "phrase", "range_text",
     "read_layer", "reference_markdown", "set_layer", "shown", "to_toml", "toml_value", "value_layer",
 ]

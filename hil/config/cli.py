@@ -3,7 +3,7 @@
 import sys
 from pathlib import Path
 
-from hil.config.docs import _doc_with_reference
+from hil.config.docs import doc_with_reference
 
 
 def main(argv: list[str]) -> int:
@@ -12,6 +12,10 @@ def main(argv: list[str]) -> int:
         print("usage: python -m hil.config --write-doc docs/configuration.md", file=sys.stderr)
         return 2
     path = Path(argv[1])
-    path.write_text(_doc_with_reference(path.read_text(encoding="utf-8")), encoding="utf-8")
+    try:
+        path.write_text(doc_with_reference(path.read_text(encoding="utf-8")), encoding="utf-8")
+    except OSError as exc:      # the doc to refresh must exist: its prose frames the reference
+        print(f"python -m hil.config: {path}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
     return 0
 

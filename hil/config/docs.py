@@ -91,7 +91,7 @@ DOC_BEGIN = "<!-- BEGIN KEY REFERENCE (generated: python -m hil.config --write-d
 DOC_END = "<!-- END KEY REFERENCE -->"
 
 
-def _doc_with_reference(doc: str) -> str:
+def doc_with_reference(doc: str) -> str:
     head, sep, rest = doc.partition(DOC_BEGIN)
     _, sep2, tail = rest.partition(DOC_END)
     if not sep or not sep2:
