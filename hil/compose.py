@@ -196,10 +196,10 @@ def model_board_setup(cfg) -> ModelBoardSetup:
         new_computer=functools.partial(design_computer, cfg))
 
 
-def writes_logs(cfg) -> bool:
-    """``[output] logs``: the run writes its logs, tracks and report (not only summary.json
-    and epochs.csv)."""
-    return bool(cfg.output.logs)
+def start_utc_iso(cfg) -> str:
+    """The flight's start as summary.json and properties.json write it, ``YYYY-MM-DDTHH:MM:SSZ``."""
+    sc = cfg.scenario
+    return f"{sc.start_date}T{sc.start_utc}Z"
 
 
 def run_settings(cfg) -> dict[str, Any]:
@@ -208,7 +208,7 @@ def run_settings(cfg) -> dict[str, Any]:
     b, sc = cfg.board, cfg.scenario
     return {"scenario": sc.name, "seed": sc.seed, "duration_s": sc.duration_s, "board": b.kind,
             "uart0": b.uart0 or None, "io": b.io or None, "baud": b.baud,
-            "start_utc": f"{sc.start_date}T{sc.start_utc}Z", "ground_alt_msl_m": sc.ground_alt_msl_m,
+            "start_utc": start_utc_iso(cfg), "ground_alt_msl_m": sc.ground_alt_msl_m,
             "wind_ned_mps": list(wind_ned_mps(cfg)),
             "gps_pos_noise_m": cfg.gps.pos_noise_m, "ir_noise_v": cfg.ir.noise_v}
 
@@ -369,7 +369,7 @@ def run_context(cfg):
     sc = cfg.scenario
     frame = LocalFrame(sc.origin_lat_deg, sc.origin_lon_deg, 0.0)
     return RunContext([tuple(frame.ned_to_geodetic(n, e, 0.0)[:2]) for n, e in sc.waypoints],
-                      float(cfg.firmware.h_d_m), utc_of(f"{sc.start_date}T{sc.start_utc}Z"), sc.name,
+                      float(cfg.firmware.h_d_m), utc_of(start_utc_iso(cfg)), sc.name,
                       float(sc.ground_alt_msl_m))
 
 
@@ -466,7 +466,7 @@ def recorder_params(cfg):
     from hil.loop.params import RecorderParams
     sc = cfg.scenario
     return RecorderParams(decoder=telemetry_decoder(cfg), logs=bool(cfg.output.logs), scenario=sc.name,
-                          start_utc_iso=f"{sc.start_date}T{sc.start_utc}Z", h_d_m=cfg.firmware.h_d_m)
+                          start_utc_iso=start_utc_iso(cfg), h_d_m=cfg.firmware.h_d_m)
 
 
 def board_link(cfg) -> str:

@@ -105,8 +105,8 @@ def write_interrupted_reports(run_dir: str | Path, cfg) -> None:
 
     A report that cannot be written is said on stderr: the data files matter more.
     """
-    from hil.compose import writes_logs
-    if not writes_logs(cfg):
+    from hil.compose import run_outputs
+    if not run_outputs(cfg).logs:
         return
     import click
 

@@ -219,9 +219,9 @@ class UtcClock:
 def start_time(start_utc_iso: str | None) -> datetime.datetime:
     """The naive UTC datetime of an ISO 8601 text (the default scenario's start if None)."""
     if start_utc_iso is None:
+        from hil.compose import start_utc_iso as configured_start
         from hil.config import default_config
-        sc = default_config().scenario
-        start_utc_iso = f"{sc.start_date}T{sc.start_utc}Z"
+        start_utc_iso = configured_start(default_config())
     t = datetime.datetime.fromisoformat(str(start_utc_iso))
     if t.tzinfo is not None:  # naive times are taken as UTC
         t = t.astimezone(datetime.timezone.utc).replace(tzinfo=None)
