@@ -32,7 +32,11 @@ class DaskExecutor(Executor):
         self.address = address
         self._cluster = None
         if address == LOCAL:
-            dask.config.set({"distributed.scheduler.allowed-failures": MAX_ATTEMPTS - 1})
+            # Dask's statistical profiler samples a worker's task thread every 10 ms for a
+            # dashboard this cluster does not serve; off, a run costs what it costs in the
+            # local pool (benchmarks/bench_sweep.py; issue note of #26).
+            dask.config.set({"distributed.scheduler.allowed-failures": MAX_ATTEMPTS - 1,
+                             "distributed.worker.profile.enabled": False})
             # No dashboard; the scheduler's HTTP server (health routes) on a free loopback
             # port rather than 8787, which another cluster may hold ("Port 8787 is already in use").
             self._cluster = LocalCluster(n_workers=max(1, workers or 1), threads_per_worker=1,
