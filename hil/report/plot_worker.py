@@ -20,6 +20,7 @@ import os
 import signal
 import sys
 from pathlib import Path
+from typing import Callable, NoReturn
 
 #: One BLAS thread: the bench's arrays are a few points wide, and an idle BLAS pool only
 #: spins on a core the board needs (the host, hil/cli.py), or forks badly (this worker
@@ -45,7 +46,8 @@ class PlotWorkerGone(PlotFailed):
 
 
 class PlotWorker:
-    """The host's handle on a plot worker process.
+    """The host's handle on a plot worker process: ``python -m module`` (this one, a
+    run's plots; :mod:`hil.sweep.plot_worker`, a sweep's), asked one line, answering one.
 
     Raises
     ------
@@ -53,23 +55,27 @@ class PlotWorker:
         The process could not be started (the caller then draws in-process).
     """
 
-    def __init__(self):
+    def __init__(self, module: str = "hil.report.plot_worker"):
         import functools
         import subprocess
 
         from hil.boards import _die_with_parent    # imported here: the child may take no lock
         from hil.plotenv import matplotlib_env    # no matplotlib-* left in /tmp per run
         env = dict(os.environ, **ONE_BLAS_THREAD, **matplotlib_env())
-        self.proc = subprocess.Popen([sys.executable, "-m", "hil.report.plot_worker"],
+        self.proc = subprocess.Popen([sys.executable, "-m", module],
                                      stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env,
                                      preexec_fn=functools.partial(_worker_signals, _die_with_parent),
                                      close_fds=True)
 
     def draw(self, run_dir: Path) -> None:
         """Ask for the plots of ``run_dir`` (every file of it complete); returns at once."""
+        self.ask(f"{Path(run_dir).resolve()}\n".encode())
+
+    def ask(self, line: bytes) -> None:
+        """Send the worker its one request line (ending in a newline); returns at once."""
         assert self.proc.stdin is not None
         try:
-            self.proc.stdin.write(f"{Path(run_dir).resolve()}\n".encode())
+            self.proc.stdin.write(line)
             self.proc.stdin.close()
         except OSError:
             pass    # the worker died: result() says so
@@ -105,41 +111,46 @@ class PlotWorker:
                 fh.close()
 
 
-def _draw(run_dir: Path) -> list[str]:
-    from hil.report import plots
-    run = plots.load_run(run_dir, max_rows=plots.PLOT_MAX_ROWS)
+def in_two(first: Callable[[], object], second: Callable[[], object]) -> None:
+    """``first()`` in a forked child while ``second()`` runs here: two figures drawn at
+    once on two cores. Where the child fails, ``first()`` runs once more here, to raise
+    what went wrong (without fork, the two one after the other)."""
     child = os.fork() if hasattr(os, "fork") else -1
     if child == 0:
-        # The child: the ground track, then out without any cleanup of the parent's.
+        # The child: its figure, then out without any cleanup of the parent's.
         try:
-            plots.save_ground_track(run)
+            first()
             code = 0
         except BaseException:
             code = 1
         os._exit(code)
     if child < 0:
-        plots.save_ground_track(run)
-    plots.save_fig7_4(run)
+        first()
+    second()
     if child > 0:
         _, status = os.waitpid(child, 0)
         if os.waitstatus_to_exitcode(status) != 0:
-            plots.save_ground_track(run)   # once more here, to raise what went wrong
+            first()
+
+
+def _draw(line: bytes) -> list[str]:
+    from hil.report import plots
+    run = plots.load_run(Path(line.decode()), max_rows=plots.PLOT_MAX_ROWS)
+    in_two(lambda: plots.save_ground_track(run), lambda: plots.save_fig7_4(run))
     return [str(run.run_dir / plots.GROUND_TRACK_PNG), str(run.run_dir / plots.FIG7_4_PNG)]
 
 
-def main() -> int:
-    # (The parent set this process to die with it before it started.)
-    # Nothing is freed before the worker's exit: the cyclic collector would only walk
-    # matplotlib's objects again and again while they are made (some 40 ms of the import).
-    gc.disable()
-    from hil.report import plots   # noqa: F401 (the costly import, while the run flies)
-    line = sys.stdin.readline().strip()
+def serve(draw: Callable[[bytes], list[str]], refusal: type[Exception]) -> int:
+    """A worker's life once its imports are done: read the request line, ``draw(line)``
+    (the paths it wrote), answer; an empty line or end of file: nothing to draw.
+    ``refusal``: the error whose message is the answer as it is (others are named)."""
+    line = sys.stdin.buffer.readline().strip()
     if not line:
         return 0
     answer: dict[str, object]
     try:
-        answer = {"plots": _draw(Path(line))}
-    except plots.PlotError as exc:
+        answer = {"plots": draw(line)}
+    except refusal as exc:
         answer = {"error": str(exc)}
     except Exception as exc:  # anything else is reported, not a traceback on the run's stderr
         answer = {"error": f"{type(exc).__name__}: {exc}"}
@@ -148,10 +159,22 @@ def main() -> int:
     return 0
 
 
-if __name__ == "__main__":
-    status = main()
-    # The answer is out and the PNGs are closed and in place: the interpreter's teardown
-    # (matplotlib's modules and objects freed one by one, some 70 ms) would only delay
-    # the end of file the run waits for.
+def leave(status: int) -> NoReturn:
+    """Out at once: the answer is out and the PNGs are closed and in place; the
+    interpreter's teardown (matplotlib's modules and objects freed one by one, some
+    70 ms) would only delay the end of file the host waits for."""
     sys.stdout.flush()
     os._exit(status)
+
+
+def main() -> int:
+    # (The parent set this process to die with it before it started.)
+    # Nothing is freed before the worker's exit: the cyclic collector would only walk
+    # matplotlib's objects again and again while they are made (some 40 ms of the import).
+    gc.disable()
+    from hil.report import plots   # the costly import, while the run flies
+    return serve(_draw, plots.PlotError)
+
+
+if __name__ == "__main__":
+    leave(main())

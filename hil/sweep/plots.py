@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+from typing import Callable
 
 import matplotlib
 
@@ -245,13 +246,23 @@ def tracks(out: Path, waypoints=None) -> Figure:
     return fig
 
 
-def plot_sweep(out: Path, spec, rows, map_figure: str = "cross_track_rms_m",
-               axes: tuple[str, str] | None = None) -> list[Path]:
-    """Draw pass_map.png (on ``axes``, two swept keys, when given), histograms.png and
-    tracks.png into ``out``."""
-    from hil.compose import scored_waypoints_ne_m
-    from hil.config import load_config
-    path = scored_waypoints_ne_m(load_config(spec.base, spec.fixed))
-    return [_save(pass_map(spec, rows, map_figure, axes), out / "pass_map.png"),
-            _save(histograms(rows), out / "histograms.png"),
-            _save(tracks(out, path), out / "tracks.png")]
+def sweep_figures(out: Path, spec, rows, map_figure: str, axes: tuple[str, str] | None,
+                  path_ne_m: list) -> list[tuple[Callable[[], Figure], Path]]:
+    """The sweep's figures, each as the call that makes it and the PNG it goes to:
+    pass_map.png (on ``axes``, two swept keys, when given), histograms.png, and
+    tracks.png (over the planned path ``path_ne_m``: north, east, m)."""
+    return [(lambda: pass_map(spec, rows, map_figure, axes), out / "pass_map.png"),
+            (lambda: histograms(rows), out / "histograms.png"),
+            (lambda: tracks(out, path_ne_m), out / "tracks.png")]
+
+
+def save(figure: tuple[Callable[[], Figure], Path]) -> Path:
+    """Make one of :func:`sweep_figures` and write its PNG; returns the path."""
+    make, path = figure
+    return _save(make(), path)
+
+
+def plot_sweep(out: Path, spec, rows, map_figure: str, axes: tuple[str, str] | None,
+               path_ne_m: list) -> list[Path]:
+    """Draw :func:`sweep_figures` into ``out``, one after the other; returns the paths."""
+    return [save(figure) for figure in sweep_figures(out, spec, rows, map_figure, axes, path_ne_m)]

@@ -12,7 +12,9 @@ from pathlib import Path
 from typing import Callable
 
 from hil.compose import board_link
+from hil.config import load_config
 from hil.outlock import DirLock, DirLocked
+from hil.sweep import plot_worker
 from hil.sweep import results as res
 from hil.sweep.coverage import merge_coverage
 from hil.sweep.journal import AppendLog
@@ -89,9 +91,9 @@ def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: s
         swept keys still win): an emulated or native board in the worker's own process
         by default (docs/sweeps.md). sweep.json says which, as ``board_link``.
     """
-    from hil.config import load_config
     out = Path(out)
     lock = _lock(out, resume)
+    plotter = None
     try:
         base_cfg = load_config(spec.base, [f"board.link={link}", *spec.fixed])
         crit = criteria_names(base_cfg)
@@ -102,6 +104,7 @@ def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: s
         (out / "runs").mkdir(parents=True, exist_ok=True)
         tasks = [_task(spec, r, out, keep=keep, plot_failed=run_plots, link=link) for r in todo]
         rows = list(found.rows)
+        plotter = plot_worker.start() if plots else None     # imports matplotlib while the runs fly
         t0 = clock.monotonic()
         interrupted = _fly(executor, tasks, out, header, {r.index: r for r in runs}, list(crit), rows,
                            on_record=None if on_record is None else (lambda rec: on_record(rec, len(rows), len(runs))))
@@ -110,11 +113,11 @@ def run_sweep(spec: SweepSpec, runs: list[RunSpec], out: Path, executor, keep: s
         _add_context(summary, out, board_link(base_cfg), found if resume else None)
         res.write_json(out / "sweep.json", summary)
         if plots and rows:
-            from hil.sweep.plots import plot_sweep
-            summary["plots"] = [str(p) for p in plot_sweep(out, spec, rows, map_figure, map_axes)]
+            summary["plots"] = [str(p) for p in plot_worker.plots(plotter, out, spec, rows, map_figure, map_axes)]
             res.write_json(out / "sweep.json", summary)
         return SweepResult(summary, out, interrupted)
     finally:
+        plot_worker.stop(plotter)
         lock.release()
 
 
