@@ -14,7 +14,9 @@ while it is armed the process's CPU clock advances in 4 ms ticks):
   returns);
 * the GPS receiver model and its NMEA text (``GpsReceiver.epoch``).
 
-The rest is the host's loop and its records. Their sum is a floor for any host written
+The rest is the host's loop and its records. A last figure sets a run that fails a
+criterion, kept with every log (``--keep failed``), against the same run lean
+(``--keep none``): the floor of a sweep in which every run fails, plots aside. Their sum is a floor for any host written
 around this firmware model, this airframe and this receiver model: it is set against
 the targets, with the pty run of the same sitting as their baseline (host and board
 process together, as ``bench_sweep.py`` measures it). Best and median of
@@ -65,7 +67,8 @@ timed(GpsReceiver, "epoch", "GPS model and NMEA")
 out = []
 for i in range(args["runs"] + 1):
     task = {"index": i, "run_id": f"r{i}", "base": args["base"], "overrides": args["overrides"],
-            "run_dir": os.path.join(args["tmp"], f"r{i}"), "keep": "none", "link": args["link"]}
+            "run_dir": os.path.join(args["tmp"], f"r{i}"), "keep": args["keep"], "link": args["link"],
+            "plot_failed": False}
     spent.clear()
     c0 = time.thread_time()
     record = task_mod.run_task(task)
@@ -78,9 +81,10 @@ print(json.dumps(out))
 PARTS = ("board", "board start", "airframe", "GPS model and NMEA")
 
 
-def worker(runs: int, overrides: list, link: str) -> list[dict]:
+def worker(runs: int, overrides: list, link: str, keep: str = "none") -> list[dict]:
     with tempfile.TemporaryDirectory() as tmp:
-        args = {"runs": runs, "base": str(REPO / "bench.toml"), "overrides": overrides, "link": link, "tmp": tmp}
+        args = {"runs": runs, "base": str(REPO / "bench.toml"), "overrides": overrides, "link": link, "tmp": tmp,
+                "keep": keep}
         env = dict(os.environ, HIL_NATIVE_CACHE=os.path.join(tmp, "native"))
         proc = subprocess.run([sys.executable, "-c", WORKER, json.dumps(args)], cwd=REPO, capture_output=True,
                               text=True, env=env)
@@ -111,6 +115,16 @@ def main(argv=None) -> int:
         print(f"  {'floor (the parts above)':<34} {bm(floor)}")
         print(f"  {f'target: 1/{share} of the pty run':<34} {target:.3f}  "
               f"(floor / target, medians: {statistics.median(floor) / target:.2f})")
+    # A sweep in which every run fails keeps every run's logs (--keep failed): against
+    # --keep none that costs what a kept run costs over a lean one, plots aside.
+    fails = ["criteria.min_waypoint_switches=99"]
+    lean = [r["run"] for r in worker(args.runs, fails, "memory", "none")]
+    kept = [r["run"] for r in worker(args.runs, fails, "memory", "failed")]
+    print(f"\na run that fails a criterion, emulated, memory: CPU-s per warm run, best / median of {args.runs}")
+    print(f"  {'--keep none (output.logs = false)':<34} {bm(lean)}")
+    print(f"  {'--keep failed (every log, kept)':<34} {bm(kept)}")
+    print(f"  {'kept / lean (medians)':<34} {statistics.median(kept) / statistics.median(lean):.2f}x  "
+          "(the floor of an all-failing sweep's --keep failed / --keep none, plots aside)")
     return 0
 
 

@@ -10,9 +10,11 @@ Figures, each best and median of ``--repeat``:
   LocalCluster (``--keep none --no-plots``), whole commands timed from outside, and the
   per-run overhead of the local sweep: its wall time x workers / runs over one warm
   run's wall time, and its CPU (workers included) / runs over one warm run's CPU (on a
-  shared machine the wall figure pairs two moments of other load; CPU less so);
-* ``--keep failed`` with plots against ``--keep none --no-plots`` (a 16-run sweep in which
-  every run fails a criterion, so that every run is kept and plotted if asked);
+  shared machine the wall figure pairs two moments of other load; CPU less so); the
+  Dask figure is the median of each round's ratio, its two sweeps back to back;
+* ``--keep failed`` with plots against ``--keep none --no-plots``, for a 16-run sweep in
+  which every run fails a criterion (every run kept, with its logs) and for one in which
+  every run passes (the sweep's own plots alone), each round's pair back to back;
 * one ``hil run bench.toml`` with plots off (``--link memory`` where the checkout has it).
 
 A checkout without ``board.link`` (``--compare TREE`` of an older main) flies its pty
@@ -135,12 +137,12 @@ class Tree:
         return wall, (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
 
     def sweep(self, tmp: Path, n_side: int, sets: list, extra: list, link: str = "memory",
-              cpu: list | None = None) -> float:
+              cpu: list | None = None, wind_step: float = 1.0) -> float:
         """Wall time of one sweep (s); its CPU (the command and its workers) is appended to
         ``cpu`` if given."""
         sweep_file = tmp / f"{self.name}-sweep.toml"
         vmax = [round(2.8 + 0.02 * i, 3) for i in range(n_side)]
-        wind = [float(i) for i in range(n_side)]
+        wind = [wind_step * i for i in range(n_side)]
         sweep_file.write_text(SWEEP.format(base=(self.path / "bench.toml").as_posix(), sets=json.dumps(sets),
                                            vmax=vmax, wind=wind))
         out = tmp / f"{self.name}-out"
@@ -151,6 +153,11 @@ class Tree:
         if cpu is not None:
             cpu.append(used)
         return wall
+
+
+def ratio(over: list, under: list) -> str:
+    """The median of the paired ratios ``over[i] / under[i]`` (each pair from one round)."""
+    return f"{statistics.median(a / b for a, b in zip(over, under)):.2f}x"
 
 
 def bm(values: list, fmt: str = "{:.3f}") -> str:
@@ -192,36 +199,50 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as tmp_name:
         tmp = Path(tmp_name)
         if "sweep" in only:
+            # Round by round, each tree's local and Dask sweeps back to back: the ratio of
+            # each round pairs two sweeps minutes (not a whole block) apart.
+            base_sets = ["output.plots=false"]
+            lean_args = ["--keep", "none", "--no-plots"]
+            local = {t.name: [] for t in trees}
+            local_cpu: dict[str, list[float]] = {t.name: [] for t in trees}
+            dask = {t.name: [] for t in trees}
+            for _ in range(args.repeat):
+                for tree in trees:
+                    local[tree.name].append(tree.sweep(tmp, 8, base_sets, ["--workers", str(args.workers), *lean_args],
+                                                       cpu=local_cpu[tree.name]))
+                    dask[tree.name].append(tree.sweep(tmp, 8, base_sets, ["--scheduler", "local-dask", "--workers",
+                                                                          "2", *lean_args]))
             for tree in trees:
-                base_sets = ["output.plots=false"]
-                local_cpu: list[float] = []
-                local = [tree.sweep(tmp, 8, base_sets, ["--workers", str(args.workers), "--keep", "none",
-                                                        "--no-plots"], cpu=local_cpu) for _ in range(args.repeat)]
-                put(f"64-run local sweep, {args.workers} workers (s)", tree, bm(local, "{:.2f}"))
-                dask = [tree.sweep(tmp, 8, base_sets, ["--scheduler", "local-dask", "--workers", "2", "--keep",
-                                                       "none", "--no-plots"]) for _ in range(args.repeat)]
-                put("64-run Dask LocalCluster sweep, 2 workers (s)", tree, bm(dask, "{:.2f}"))
-                put("Dask / local (median)", tree, f"{statistics.median(dask) / statistics.median(local):.2f}x")
+                put(f"64-run local sweep, {args.workers} workers (s)", tree, bm(local[tree.name], "{:.2f}"))
+                put("64-run Dask LocalCluster sweep, 2 workers (s)", tree, bm(dask[tree.name], "{:.2f}"))
+                put("Dask / local (median of the rounds' ratios)", tree, ratio(dask[tree.name], local[tree.name]))
                 key = f"{tree.name}-{'memory' if tree.has_link else 'pty'}"
                 if key in warm_wall:
-                    overhead = statistics.median(local) * args.workers / 64 / warm_wall[key] - 1
+                    overhead = statistics.median(local[tree.name]) * args.workers / 64 / warm_wall[key] - 1
                     put("per-run overhead of the local sweep (median)", tree, f"{overhead:.1%}")
                     # The same in CPU, which other work on a shared machine disturbs less:
                     # the sweep's CPU (its workers included) per run over a warm run's.
-                    overhead_cpu = statistics.median(local_cpu) / 64 / warm_cpu[key] - 1
+                    overhead_cpu = statistics.median(local_cpu[tree.name]) / 64 / warm_cpu[key] - 1
                     put("per-run CPU overhead of the local sweep (median)", tree, f"{overhead_cpu:.1%}")
         if "plots" in only:
-            for tree in trees:
-                # A criterion every run fails (at least 99 waypoint switches): every run kept.
-                sets = ["output.plots=false", "criteria.min_waypoint_switches=99"]
-                lean = [tree.sweep(tmp, 4, sets, ["--workers", str(args.workers), "--keep", "none", "--no-plots"])
-                        for _ in range(args.repeat)]
-                full = [tree.sweep(tmp, 4, sets, ["--workers", str(args.workers), "--keep", "failed"])
-                        for _ in range(args.repeat)]
-                put("16 failing runs, --keep none --no-plots (s)", tree, bm(lean, "{:.2f}"))
-                put("16 failing runs, --keep failed, plots (s)", tree, bm(full, "{:.2f}"))
-                put("--keep failed with plots / --keep none (median)", tree,
-                    f"{statistics.median(full) / statistics.median(lean):.2f}x")
+            # 16 runs that all fail a criterion (at least 99 waypoint switches: every run
+            # kept with its logs), and 16 that all pass (calm air, nothing kept): the
+            # sweep's plots alone. Round by round, as above.
+            cases = (("16 failing runs", ["output.plots=false", "criteria.min_waypoint_switches=99"], 1.0),
+                     ("16 passing runs", ["output.plots=false"], 0.25))
+            for label, sets, wind_step in cases:
+                lean = {t.name: [] for t in trees}
+                full = {t.name: [] for t in trees}
+                for _ in range(args.repeat):
+                    for tree in trees:
+                        lean[tree.name].append(tree.sweep(tmp, 4, sets, ["--workers", str(args.workers), "--keep",
+                                                                         "none", "--no-plots"], wind_step=wind_step))
+                        full[tree.name].append(tree.sweep(tmp, 4, sets, ["--workers", str(args.workers), "--keep",
+                                                                         "failed"], wind_step=wind_step))
+                for tree in trees:
+                    put(f"{label}, --keep none --no-plots (s)", tree, bm(lean[tree.name], "{:.2f}"))
+                    put(f"{label}, --keep failed, plots (s)", tree, bm(full[tree.name], "{:.2f}"))
+                    put(f"{label}: plots+kept / lean (median of ratios)", tree, ratio(full[tree.name], lean[tree.name]))
         if "run" in only:
             for tree in trees:
                 link_args = ["--link", "memory"] if tree.has_link else []

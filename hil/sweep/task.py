@@ -102,9 +102,8 @@ def run_task(task: dict, warm: bool = True, deliver: Callable[[dict], None] | No
         shutil.rmtree(run_dir)
     printed = io.StringIO()
     with contextlib.redirect_stderr(printed):
-        summary, error, exit_code = _fly(task, run_dir, keep, boards)
+        summary, error, exit_code = _fly_kept(task, run_dir, keep, boards, printed)
     track = _track(run_dir)
-    keep_run_coverage(run_dir, run_dir.parent.parent, task["run_id"])     # a native board's, for the merge
     kept = run_dir.exists() and (keep == "all" or (keep == "failed" and exit_code != 0))
     if run_dir.exists() and not kept:
         shutil.rmtree(run_dir, ignore_errors=True)
@@ -162,6 +161,51 @@ def _fly(task: dict, run_dir: Path, keep: str, boards: SpareBoards) -> tuple[dic
     except Exception as exc:
         return {}, f"{type(exc).__name__}: {exc}", 3
     return result.summary, result.error, result.exit_code
+
+
+#: Summary fields two flights of one run may differ in: the wall clock's.
+WALL_FIELDS = ("wall_seconds", "real_time_factor", "startup_seconds")
+
+
+def _flight(summary: dict) -> dict:
+    """What a run's summary says of its flight: all but the wall clock and the board
+    process's pid."""
+    out = {k: v for k, v in summary.items() if k not in WALL_FIELDS}
+    if isinstance(out.get("board"), dict):
+        out["board"] = {k: v for k, v in out["board"].items() if k != "pid"}
+    return out
+
+
+def _fly_kept(task: dict, run_dir: Path, keep: str, boards: SpareBoards, printed: io.StringIO) -> tuple:
+    """Fly the run for ``keep``; returns what :func:`_fly` returns.
+
+    ``--keep failed``: the run flies lean first (most pass, and a passed run's logs would
+    only go), and one that failed flies again with its logs into its directory: a run
+    is lock-step, so the second flight is the first (docs/sweeps.md, "--keep"); a
+    warning goes to ``printed`` where it was not.
+    """
+    flown = _fly(task, run_dir, "none" if keep == "failed" else keep, boards)
+    keep_run_coverage(run_dir, run_dir.parent.parent, task["run_id"])     # a native board's, for the merge
+    summary, _, exit_code = flown
+    if keep == "failed" and exit_code != 0 and run_dir.exists():
+        printed.write(_fly_again(task, run_dir, boards, summary, exit_code))
+    return flown
+
+
+def _fly_again(task: dict, run_dir: Path, boards: SpareBoards, first: dict, exit_code: int) -> str:
+    """Fly a failed run of ``--keep failed`` again, with its logs, into ``run_dir``;
+    returns a warning line where the second flight did not repeat the first (``first``,
+    its summary, and its ``exit_code``): its record stays the first flight's, the
+    directory is the second's ("" when they agree)."""
+    shutil.rmtree(run_dir)
+    summary, _, again = _fly(task, run_dir, "failed", boards)
+    first, summary = _flight(first), _flight(summary)
+    differs = sorted(k for k in {*first, *summary} if first.get(k) != summary.get(k))
+    if again == exit_code and not differs:
+        return ""
+    what = ", ".join(differs[:6]) + (" ..." if len(differs) > 6 else "") if differs else f"exit {again}"
+    return (f"flown again with its logs, the run did not repeat its first flight ({what}): its row is the "
+            f"first flight's, {run_dir.name} the second's\n")
 
 
 def _plot(run_dir: Path) -> str:
