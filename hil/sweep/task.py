@@ -179,17 +179,52 @@ def _flight(summary: dict) -> dict:
 def _fly_kept(task: dict, run_dir: Path, keep: str, boards: SpareBoards, printed: io.StringIO) -> tuple:
     """Fly the run for ``keep``; returns what :func:`_fly` returns.
 
-    ``--keep failed``: the run flies lean first (most pass, and a passed run's logs would
-    only go), and one that failed flies again with its logs into its directory: a run
-    is lock-step, so the second flight is the first (docs/sweeps.md, "--keep"); a
-    warning goes to ``printed`` where it was not.
+    ``--keep failed``: while most of the sweep's runs pass (:class:`FailureOdds`) a run
+    flies lean first (a passed run's logs would only go), and one that failed flies
+    again with its logs into its directory: a run is lock-step, so the second flight is
+    the first (docs/sweeps.md, "--keep"); a warning goes to ``printed`` where it was not.
     """
-    flown = _fly(task, run_dir, "none" if keep == "failed" else keep, boards)
+    lean_first = keep == "failed" and _ODDS.lean_first(run_dir.parent)
+    flown = _fly(task, run_dir, "none" if lean_first else keep, boards)
     keep_run_coverage(run_dir, run_dir.parent.parent, task["run_id"])     # a native board's, for the merge
     summary, _, exit_code = flown
-    if keep == "failed" and exit_code != 0 and run_dir.exists():
+    if keep == "failed":
+        _ODDS.count(exit_code != 0)
+    if lean_first and exit_code != 0 and run_dir.exists():
         printed.write(_fly_again(task, run_dir, boards, summary, exit_code))
     return flown
+
+
+class FailureOdds:
+    """Whether a ``--keep failed`` run should fly lean first, from this worker's runs of
+    the sweep so far.
+
+    A kept run with its logs costs about 1.4 lean runs (benchmarks/bench_floor.py), so
+    flying lean first and a failed run again costs ``1 + 1.4 f`` lean runs for a share
+    ``f`` of failures, against 1.4 for every run with its logs: lean first pays while
+    fewer than :attr:`SWITCH_AT` (0.3) of the runs fail. Either way the files are the same.
+    """
+
+    SWITCH_AT = 0.3
+    #: Runs flown lean first whatever their outcome, before the share counts.
+    PRIOR_RUNS = 4
+
+    def __init__(self):
+        self.sweep_dir: Path | None = None
+        self.runs = self.failed = 0
+
+    def lean_first(self, runs_dir: Path) -> bool:
+        if runs_dir != self.sweep_dir:           # a worker of a long-lived cluster: another sweep
+            self.sweep_dir, self.runs, self.failed = runs_dir, 0, 0
+        return self.runs < self.PRIOR_RUNS or self.failed <= self.SWITCH_AT * self.runs
+
+    def count(self, failed: bool) -> None:
+        self.runs += 1
+        self.failed += failed
+
+
+#: This worker process's odds (per sweep).
+_ODDS = FailureOdds()
 
 
 def _fly_again(task: dict, run_dir: Path, boards: SpareBoards, first: dict, exit_code: int) -> str:

@@ -8,6 +8,7 @@ with its logs gives: the same files, the same bytes but for the wall clock.
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import hil.sweep.task as task_mod
 from hil.sweep.task import run_task
@@ -25,7 +26,8 @@ def task(tmp_path, name, overrides, keep):
 
 
 def flights(monkeypatch):
-    """Count the flights run_task makes, and with which keep."""
+    """Count the flights run_task makes, and with which keep (the worker's odds new)."""
+    monkeypatch.setattr(task_mod, "_ODDS", task_mod.FailureOdds())
     made = []
     inner = task_mod._fly
 
@@ -76,3 +78,28 @@ def test_a_second_flight_that_does_not_repeat_the_first_is_said(tmp_path, monkey
     assert record["exit_code"] == 1 and record["run_dir"] is not None
     assert "did not repeat its first flight (uart0_tx_sha256)" in record["warnings"]
     assert record["summary"]["uart0_tx_sha256"] != "0" * 64
+
+
+def test_where_most_runs_fail_they_fly_with_their_logs_at_once(tmp_path, monkeypatch):
+    """Flying lean first pays only while few runs fail: after the first runs, a worker
+    whose runs mostly failed flies the next ones with their logs straight away. The kept
+    directories are the same either way."""
+    made = flights(monkeypatch)
+    prior = task_mod.FailureOdds.PRIOR_RUNS
+    records = [run_task(dict(task(tmp_path, f"r{i}", FAILS, "failed"), index=i)) for i in range(prior + 1)]
+    assert made == ["none", "failed"] * prior + ["failed"]
+    assert all(r["exit_code"] == 1 and r["warnings"] == "" for r in records)
+    first, last = tmp_path / "r0", tmp_path / f"r{prior}"
+    for name in ("io.log", "uart0-tx.bin", "states.csv", "epochs.csv"):
+        assert (first / name).read_bytes() == (last / name).read_bytes(), name
+
+
+def test_the_odds_start_again_with_each_sweep():
+    odds = task_mod.FailureOdds()
+    for _ in range(10):
+        odds.lean_first(Path("/sweep-a/runs"))
+        odds.count(True)
+    assert not odds.lean_first(Path("/sweep-a/runs"))
+    assert odds.lean_first(Path("/sweep-b/runs"))            # a new sweep: lean first again
+    odds.count(False)
+    assert odds.runs == 1 and odds.failed == 0
