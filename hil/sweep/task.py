@@ -206,8 +206,9 @@ class FailureOdds:
     """
 
     SWITCH_AT = 0.3
-    #: Runs flown lean first whatever their outcome, before the share counts.
-    PRIOR_RUNS = 4
+    #: Runs flown lean first whatever their outcome, before the share counts: one, so
+    #: that a sweep whose runs all fail flies only each worker's first run twice.
+    PRIOR_RUNS = 1
 
     def __init__(self):
         self.sweep_dir: Path | None = None

@@ -85,7 +85,7 @@ def test_where_most_runs_fail_they_fly_with_their_logs_at_once(tmp_path, monkeyp
     whose runs mostly failed flies the next ones with their logs straight away. The kept
     directories are the same either way."""
     made = flights(monkeypatch)
-    prior = task_mod.FailureOdds.PRIOR_RUNS
+    prior = task_mod.FailureOdds.PRIOR_RUNS      # runs flown lean first whatever
     records = [run_task(dict(task(tmp_path, f"r{i}", FAILS, "failed"), index=i)) for i in range(prior + 1)]
     assert made == ["none", "failed"] * prior + ["failed"]
     assert all(r["exit_code"] == 1 and r["warnings"] == "" for r in records)
