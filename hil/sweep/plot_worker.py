@@ -20,10 +20,20 @@ import base64
 import gc
 import pickle
 from pathlib import Path
+from typing import NamedTuple
 
 from hil.report.plot_worker import PlotFailed, PlotWorker, in_two, leave, serve
 
 MODULE = "hil.sweep.plot_worker"
+
+
+class PlotSpec(NamedTuple):
+    """What the figures read of a sweep's :class:`hil.sweep.spec.SweepSpec`: its name,
+    mode and swept keys (sent in its place, so that the worker imports nothing of the
+    sweep's configuration)."""
+    name: str
+    mode: str
+    keys: list[str]
 
 
 def start() -> PlotWorker | None:
@@ -46,7 +56,8 @@ def plots(worker: PlotWorker | None, out: Path, spec, rows, map_figure: str,
     """The sweep's plots (:func:`hil.sweep.plots.plot_sweep`'s arguments): the worker's,
     or drawn here where there is none or it did not draw them (so that a figure that
     cannot be drawn fails as it would in-process)."""
-    job = (Path(out), spec, rows, map_figure, axes, planned_path_ne_m(spec))
+    job = (Path(out), PlotSpec(spec.name, spec.mode, list(spec.keys)), rows, map_figure, axes,
+           planned_path_ne_m(spec))
     if worker is not None:
         worker.ask(base64.b64encode(pickle.dumps(job)) + b"\n")
         try:
@@ -77,7 +88,6 @@ def main() -> int:
     # hil.report.plot_worker.main for the collector.)
     gc.disable()
     import hil.sweep.plots  # noqa: F401  (the costly import, while the runs fly)
-    import hil.sweep.spec  # noqa: F401  (what the request's pickle names)
     return serve(_draw, Exception)
 
 
