@@ -16,6 +16,19 @@ from hil.sweep.executor import MAX_ATTEMPTS, Executor, lost_record
 
 LOCAL = "local-dask"
 
+#: A local cluster's periodic work, for a cluster with no dashboard whose workers share
+#: the machine's cores with nothing but each other: Dask's statistical profiler (it
+#: samples the task's thread every 10 ms) off, the event loop's health check every 1 s
+#: (20 ms), the memory monitor every 2 s (100 ms: a run needs some 100 MB of the
+#: worker's share) and the system monitor every 5 s (500 ms). Side by side, a 64-run
+#: sweep took 7.4 against 8.0 s (medians of 6 paired rounds; docs/sweeps.md).
+QUIET_LOCAL = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.worker.memory.monitor-interval": "2s",
+    "distributed.admin.system-monitor.interval": "5s",
+}
+
 
 class DaskExecutor(Executor):
     """Submit runs to the scheduler at ``address`` (``tcp://host:8786``) or to a new
@@ -32,11 +45,7 @@ class DaskExecutor(Executor):
         self.address = address
         self._cluster = None
         if address == LOCAL:
-            # Dask's statistical profiler samples a worker's task thread every 10 ms for a
-            # dashboard this cluster does not serve; off, a run costs what it costs in the
-            # local pool (benchmarks/bench_sweep.py; issue note of #26).
-            dask.config.set({"distributed.scheduler.allowed-failures": MAX_ATTEMPTS - 1,
-                             "distributed.worker.profile.enabled": False})
+            dask.config.set({"distributed.scheduler.allowed-failures": MAX_ATTEMPTS - 1, **QUIET_LOCAL})
             # No dashboard; the scheduler's HTTP server (health routes) on a free loopback
             # port rather than 8787, which another cluster may hold ("Port 8787 is already in use").
             self._cluster = LocalCluster(n_workers=max(1, workers or 1), threads_per_worker=1,

@@ -168,6 +168,24 @@ def test_a_local_dask_cluster_does_not_want_port_8787():
     assert not [w for w in seen if "8787" in str(w.message)]
 
 
+def _worker_config(keys):
+    import dask
+    return {k: dask.config.get(k) for k in keys}
+
+
+def test_the_local_clusters_workers_do_less_periodic_work():
+    """The settings reach the worker processes themselves, which spawn with the
+    parent's configuration (no profiler, monitors less often: hil/sweep/dask_pool.py)."""
+    pytest.importorskip("distributed")
+    from hil.sweep.dask_pool import LOCAL, QUIET_LOCAL, DaskExecutor
+    executor = DaskExecutor(LOCAL, 1)
+    try:
+        got = executor.client.submit(_worker_config, list(QUIET_LOCAL), pure=False).result(timeout=60)
+    finally:
+        executor.close()
+    assert got == QUIET_LOCAL and got["distributed.worker.profile.enabled"] is False
+
+
 
 @pytest.mark.parametrize("params, refused", [
     # gps.num_sats is at most 12 (the receiver's channels, docs/config.md): runs 4 and 5.
