@@ -1,7 +1,7 @@
 """A sweep's plots drawn by a process of their own, started with the sweep.
 
-A sweep's three figures cost about 0.6 s to import matplotlib and 1.2 s to draw, one
-after the other, at the end, when every run has landed and one core idles. This worker
+A sweep's three figures cost about 0.5 s to import matplotlib and 0.7 to 1 s to draw,
+one after the other, at the end, when every run has landed and one core idles. This worker
 (:class:`hil.report.plot_worker.PlotWorker`, as a run's plots have theirs) is started
 before the runs: it imports matplotlib while they fly, then, asked once the rows are
 all in, draws histograms.png in a forked child while it draws pass_map.png and
@@ -53,9 +53,10 @@ def stop(worker: PlotWorker | None) -> None:
 
 def plots(worker: PlotWorker | None, out: Path, spec, rows, map_figure: str,
           axes: tuple[str, str] | None) -> list[Path]:
-    """The sweep's plots (:func:`hil.sweep.plots.plot_sweep`'s arguments): the worker's,
-    or drawn here where there is none or it did not draw them (so that a figure that
-    cannot be drawn fails as it would in-process)."""
+    """The sweep's plots into ``out`` (``spec`` a :class:`hil.sweep.spec.SweepSpec`,
+    ``rows`` its results rows): the worker's, or drawn here where there is none or it
+    did not draw them (so that a figure that cannot be drawn fails as it would
+    in-process)."""
     job = (Path(out), PlotSpec(spec.name, spec.mode, list(spec.keys)), rows, map_figure, axes,
            planned_path_ne_m(spec))
     if worker is not None:
