@@ -66,6 +66,34 @@ def test_sigkill_of_a_sweep_ends_its_workers_and_boards(write_sweep, tmp_path):
         proc.stderr.close()
 
 
+def test_sigkill_of_a_sweep_ends_its_plot_worker(write_sweep, tmp_path):
+    """The sweep's plot worker, started before the runs, dies with the sweep as its run
+    workers do (hil/sweep/plot_worker.py)."""
+    path = write_sweep(GRID_2X2)
+    proc = subprocess.Popen(HIL + ["sweep", str(path), "--out", str(tmp_path / "out"), "--workers", "2",
+                                   "--progress", "lines"],
+                            stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True)
+    try:
+        assert proc.stderr.readline().startswith("run 1/4 ")
+        children = descendants(proc.pid)
+        plotter = {p for p in children if b"hil.sweep.plot_worker" in _cmdline(p)}
+        assert len(plotter) == 1, children
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=60)
+        assert wait_gone(children, timeout_s=60.0) == set()
+    finally:
+        proc.kill()
+        proc.wait()
+        proc.stderr.close()
+
+
+def _cmdline(pid: int) -> bytes:
+    try:
+        return Path(f"/proc/{pid}/cmdline").read_bytes()
+    except OSError:
+        return b""
+
+
 def test_a_record_is_delivered_before_the_runs_plots_are_drawn(monkeypatch, tmp_path):
     """An interrupted sweep threw away failed runs that had flown but were still
     plotting (issue 29, defect 9): the worker now sends the record first. Here the
