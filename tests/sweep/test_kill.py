@@ -48,15 +48,17 @@ def wait_gone(pids: set[int], timeout_s: float) -> set[int]:
     return alive
 
 
-def test_sigkill_of_a_sweep_ends_its_workers_and_boards(write_sweep, tmp_path):
-    path = write_sweep(GRID_2X2.replace('values = [0.0, 3.0]', 'values = [0.0, 1.0, 2.0, 3.0]'))
-    proc = subprocess.Popen(HIL + ["sweep", str(path), "--out", str(tmp_path / "out"), "--workers", "2",
-                                   "--progress", "lines", "--no-plots"],
+def killed_sweep(path: Path, out: Path, args: list, first_line: str) -> dict[int, bytes]:
+    """Start ``hil sweep`` on ``path``, SIGKILL it once its first run has landed (its
+    ``first_line`` on stderr) and return its processes of that moment (pid: command
+    line), after waiting (bounded: 60 s) for them to be gone; asserts none is left."""
+    proc = subprocess.Popen(HIL + ["sweep", str(path), "--out", str(out), "--workers", "2",
+                                   "--progress", "lines", *args],
                             stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True)
     try:
-        assert proc.stderr.readline().startswith("run 1/8 ")     # workers and boards are up
+        assert proc.stderr.readline().startswith(first_line)     # workers and boards are up
         children = descendants(proc.pid)
-        assert len(children) >= 2, children                      # at least a worker and its board
+        named = {p: _cmdline(p) for p in children}
         proc.send_signal(signal.SIGKILL)
         proc.wait(timeout=60)
         assert wait_gone(children, timeout_s=60.0) == set()
@@ -64,27 +66,20 @@ def test_sigkill_of_a_sweep_ends_its_workers_and_boards(write_sweep, tmp_path):
         proc.kill()
         proc.wait()
         proc.stderr.close()
+    return named
+
+
+def test_sigkill_of_a_sweep_ends_its_workers_and_boards(write_sweep, tmp_path):
+    path = write_sweep(GRID_2X2.replace('values = [0.0, 3.0]', 'values = [0.0, 1.0, 2.0, 3.0]'))
+    children = killed_sweep(path, tmp_path / "out", ["--no-plots"], "run 1/8 ")
+    assert len(children) >= 2, children                      # at least a worker and its board
 
 
 def test_sigkill_of_a_sweep_ends_its_plot_worker(write_sweep, tmp_path):
     """The sweep's plot worker, started before the runs, dies with the sweep as its run
     workers do (hil/sweep/plot_worker.py)."""
-    path = write_sweep(GRID_2X2)
-    proc = subprocess.Popen(HIL + ["sweep", str(path), "--out", str(tmp_path / "out"), "--workers", "2",
-                                   "--progress", "lines"],
-                            stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True)
-    try:
-        assert proc.stderr.readline().startswith("run 1/4 ")
-        children = descendants(proc.pid)
-        plotter = {p for p in children if b"hil.sweep.plot_worker" in _cmdline(p)}
-        assert len(plotter) == 1, children
-        proc.send_signal(signal.SIGKILL)
-        proc.wait(timeout=60)
-        assert wait_gone(children, timeout_s=60.0) == set()
-    finally:
-        proc.kill()
-        proc.wait()
-        proc.stderr.close()
+    children = killed_sweep(write_sweep(GRID_2X2), tmp_path / "out", [], "run 1/4 ")
+    assert len([p for p, cmd in children.items() if b"hil.sweep.plot_worker" in cmd]) == 1, children
 
 
 def _cmdline(pid: int) -> bytes:
