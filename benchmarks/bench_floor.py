@@ -36,7 +36,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from bench_sweep import NATIVE, REPO, Tree
+from bench_sweep import NATIVE, REPO, Tree, positive
 
 #: One warm worker: per run, its CPU and each component's (s).
 WORKER = r"""
@@ -99,7 +99,7 @@ def bm(values: list) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--runs", type=int, default=8, help="warm runs per board kind (default 8)")
+    ap.add_argument("--runs", type=positive, default=8, help="warm runs per board kind (default 8)")
     args = ap.parse_args(argv)
     for label, overrides, share in (("emulated", [], 3), ("native record.c", NATIVE, 5)):
         pty = [cpu for cpu, _ in Tree(REPO).warm_worker(args.runs, overrides, "pty")]

@@ -155,6 +155,27 @@ class Tree:
         return wall
 
 
+def positive(text: str) -> int:
+    """argparse type: a whole number of at least 1."""
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number of at least 1, got {text!r}")
+    return n
+
+
+def checkout(text: str) -> Path:
+    """argparse type: a checkout with its own .venv and bench.toml (``--compare``)."""
+    path = Path(text)
+    for need in (".venv/bin/python", ".venv/bin/hil", "bench.toml"):
+        if not (path / need).is_file():
+            raise argparse.ArgumentTypeError(f"{text}: not a checkout to compare: no {need} "
+                                             "(make .venv/.installed-test there first)")
+    return path
+
+
 def ratio(over: list, under: list) -> str:
     """The median of the paired ratios ``over[i] / under[i]`` (each pair from one round)."""
     return f"{statistics.median(a / b for a, b in zip(over, under)):.2f}x"
@@ -166,10 +187,10 @@ def bm(values: list, fmt: str = "{:.3f}") -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=3, help="repeats of each sweep and command (default 3)")
-    ap.add_argument("--worker-runs", type=int, default=8, help="warm runs per worker figure (default 8)")
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--compare", type=Path, action="append", default=[], metavar="TREE",
+    ap.add_argument("--repeat", type=positive, default=3, help="repeats of each sweep and command (default 3)")
+    ap.add_argument("--worker-runs", type=positive, default=8, help="warm runs per worker figure (default 8)")
+    ap.add_argument("--workers", type=positive, default=2)
+    ap.add_argument("--compare", type=checkout, action="append", default=[], metavar="TREE",
                     help="another checkout with its own .venv, measured in the same sitting")
     ap.add_argument("--only", choices=("worker", "sweep", "plots", "run"), action="append",
                     help="only these figures (default all)")
